@@ -31,7 +31,7 @@ import pandas as pd
 
 from labfric import hookimpl
 from labfric.errors import InputError
-from labfric.liquids import canonical_name, liquid_in_text
+from labfric.models.liquids import canonical_name, liquid_in_text
 from labfric.measurement import Measurement
 from labfric.reader import (Reader, detect_delimiter, guess_decimal, head_text, is_numeric_row,
                             load_text, parse_float, split_fields, split_name_unit)

@@ -28,7 +28,7 @@ import pandas as pd
 
 from labfric import hookimpl
 from labfric.errors import InputError
-from labfric.liquids import canonical_name
+from labfric.models.liquids import canonical_name
 from labfric.measurement import Measurement
 from labfric.reader import (Reader, detect_delimiter, guess_decimal, head_text, load_text,
                             parse_float, parse_option_float, split_fields, split_name_unit)

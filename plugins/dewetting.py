@@ -10,7 +10,7 @@ means the film can dewet while an asperity passes (dry patches); < 1 that it is 
 little time.
 
 h_min is Hamrock & Dowson's minimum film thickness of a point contact in the isoviscous-elastic
-(soft EHL) regime (J. Lubr. Technol. 100 (1978) 236-245), see ``labfric.surface_physics``:
+(soft EHL) regime (J. Lubr. Technol. 100 (1978) 236-245), see ``labfric.models.surface_physics``:
     h_min = R 7.43 (1 - 0.85 exp(-0.31 k)) U^0.65 W^-0.21,  U = eta (v/2) / (E_eff R),  W = w / (E_eff R^2),
 with E_eff = 2 E' / (1 - nu^2) (rigid substrate), the asperity tip radius R, the load per asperity
 w and k = 1 (a spherical tip). Like the thesis, it ignores the substrate's roughness. It holds when
@@ -37,10 +37,10 @@ import numpy as np
 import pandas as pd
 
 from labfric import hookimpl
-from labfric import liquids as liquid_db
+from labfric.models import liquids as liquid_db
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result, lookup
 from labfric.errors import InputError
-from labfric.surface_physics import effective_modulus, hamrock_dowson_soft_min_film
+from labfric.models.surface_physics import effective_modulus, hamrock_dowson_soft_min_film
 
 FILM_FORMULA = ("Hamrock & Dowson (1978), soft EHL (isoviscous-elastic) point contact: "
                 "h_min = R 7.43 (1 - 0.85 exp(-0.31 k)) U^0.65 W^-0.21")
@@ -56,7 +56,7 @@ def _substrate_geometry(params, scene):
     notes = []
     spec = lookup(scene, "substrate.profile")
     if (wavelength is None or radius is None) and spec:
-        from labfric.substrates import SineProfile, SumProfile, parse_substrate
+        from labfric.contact.substrates import SineProfile, SumProfile, parse_substrate
 
         profile = parse_substrate(str(spec))
         scales = list(profile.parts) if isinstance(profile, SumProfile) else [profile]
@@ -89,12 +89,12 @@ def _modulus_function(inputs: Inputs, params: dict, warnings: list):
         wlf = mastering.data.get("wlf") or {}
         Tref = mastering.data.get("reference_temperature_C")
         if wlf.get("C1") is not None and Tref is not None and abs(T - Tref) > 1e-9:
-            from labfric.viscoelastic import wlf_log10_aT
+            from labfric.models.viscoelastic import wlf_log10_aT
 
             shift = 10.0 ** float(wlf_log10_aT(T, wlf["C1"], wlf["C2"], Tref))
     prony = inputs.results.get("prony")
     if prony is not None:
-        from labfric.viscoelastic import PronySeries
+        from labfric.models.viscoelastic import PronySeries
 
         series = PronySeries.from_dict(prony.data)
         return (lambda f: to_young(series.storage(2.0 * math.pi * np.asarray(f, float) * shift))), \

@@ -11,7 +11,7 @@ the other modes stop at the strain of the same first invariant I1 (54.66 % pure 
 equibiaxial), which is how the thesis' Table 7 amplitude steps are built, so the default takes the
 thesis' 4th amplitude step in every mode; ``max_strain_measure=engineering`` applies 0.6 to all.
 The fit minimises relative residuals with every mode weighted equally
-(``labfric.hyperelastic_models.fit_hyperelastic``); Drucker stability is checked in all three
+(``labfric.models.hyperelastic.fit_hyperelastic``); Drucker stability is checked in all three
 modes over ``stability_range`` and can be enforced (``drucker=true``). A test whose file gives no
 mode takes it from the ``mode`` parameter, else from its file name (with a warning).
 """
@@ -27,7 +27,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
-from labfric import hyperelastic_models as hm
+from labfric.models import hyperelastic as hm
 
 #: relative 95 % half-width above which a parameter counts as poorly determined
 POORLY_DETERMINED = 0.25

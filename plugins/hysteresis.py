@@ -3,11 +3,11 @@ rigid substrate without friction, so that all resistance is viscoelastic loss (t
 physics.md section 5).
 
 Methods (parameter ``method``):
-- ``spectral``: the steady-state periodic method of ``labfric.contact_spectral`` (plane strain,
+- ``spectral``: the steady-state periodic method of ``labfric.contact.spectral`` (plane strain,
   linear viscoelastic Prony series in shear with an elastic bulk modulus, an infinitely long block
   of height ``block_height`` bonded to a rigid back, a periodic substrate). Fast: an mu(v) curve in
   about a second.
-- ``fe``: the time-domain finite-element method of ``labfric.contact_fe`` (plane strain, small
+- ``fe``: the time-domain finite-element method of ``labfric.contact.fe`` (plane strain, small
   strain, mixed P2/P1 u-p elements, the Prony arms' recursive update, frictionless unilateral
   contact; a periodic block or a finite one of ``block_length`` with its leading / middle /
   trailing split of the dissipation). ``resolution`` = P2 elements per substrate period
@@ -45,7 +45,7 @@ dissipated power per unit volume q(y) averaged over x (= over a material point's
 the depth y below the rubber surface, and the fit q ~ Q0 exp(-a y) (least squares on ln q, as a
 spreadsheet's exponential trend line, over the depths where q >= 1e-4 max q; R^2 on ln q).
 Spectral: evaluated from the harmonic solution at ``depth_points`` log-spaced depths
-(``contact_spectral.dissipation_profile``; its depth integral is the dissipated power
+(``contact.spectral.dissipation_profile``; its depth integral is the dissipated power
 mu_energy p0 v); FE: the Prony arms' dissipation of the last period averaged over each mesh row.
 Also the table ``dissipation_profile`` and a figure.
 
@@ -111,7 +111,7 @@ PARAMETERS = (
     Parameter("depth_points", 50, "", "depths of the dissipation profile (log-spaced from period/1000 to "
               "the block height)", type="int"),
     Parameter("finite_strain", False, "", "fe: large strain with the Yeoh relaxed response and the Prony series on "
-              "its isochoric stress (labfric.contact_fe_finite); needs a Yeoh model: the hyperelastic result, "
+              "its isochoric stress (labfric.contact.fe_finite); needs a Yeoh model: the hyperelastic result, "
               "or the hyperelastic parameter", type="bool"),
     Parameter("hyperelastic", None, "", "the Yeoh model for finite_strain: 'table10:H-CB40' or 'C10,C20,C30' in Pa; "
               "default: the scene's hyperelastic result, else thesis Table 10 for the material's name", type="str"),
@@ -128,11 +128,11 @@ PARAMETERS = (
 # ---------------------------------------------------------------------------------------------
 
 def _yeoh(inputs, params, material_info: dict, series, notes: list) -> tuple[object, dict]:
-    """(contact_fe_finite.Yeoh, description) for finite_strain: the ``hyperelastic`` parameter
+    """(contact.fe_finite.Yeoh, description) for finite_strain: the ``hyperelastic`` parameter
     ('table10:NAME' or 'C10,C20,C30' in Pa), the scene's hyperelastic result (Yeoh or neo-Hooke),
     or thesis Table 10 for the material's Table 18 / scene name. The Yeoh energy is the relaxed
     response (G0 = 2 C10 / g_inf replaces the Prony series' own G0; its g_i, tau_i stay)."""
-    from labfric.contact_fe_finite import Yeoh
+    from labfric.contact.fe_finite import Yeoh
 
     spec = params.get("hyperelastic")
     if spec:
@@ -181,7 +181,7 @@ def _yeoh(inputs, params, material_info: dict, series, notes: list) -> tuple[obj
 
 def _material(inputs, params) -> tuple[object, dict]:
     """(PronySeries, description) from the parameter, the prony result or the scene."""
-    from labfric.viscoelastic import PronySeries
+    from labfric.models.viscoelastic import PronySeries
 
     spec = params.get("material")
     if spec:
@@ -230,7 +230,7 @@ def _material(inputs, params) -> tuple[object, dict]:
 
 
 def _prony_from_data(data: dict, where: str):
-    from labfric.viscoelastic import PronySeries
+    from labfric.models.viscoelastic import PronySeries
 
     try:
         series = PronySeries.from_dict(data)
@@ -244,8 +244,8 @@ def _prony_from_data(data: dict, where: str):
 
 def _temperature_shift(series, description: dict, inputs, params, notes: list[str]):
     """(material for the solver, shift description)."""
-    from labfric.contact_spectral import ShiftedModulus
-    from labfric.viscoelastic import R_GAS, wlf_log10_aT, wlf_rereference
+    from labfric.contact.spectral import ShiftedModulus
+    from labfric.models.viscoelastic import R_GAS, wlf_log10_aT, wlf_rereference
 
     T = params.get("temperature")
     mastering = inputs.results.get("mastering")
@@ -315,7 +315,7 @@ def _check_modulus(material, terms, speeds, notes: list[str]) -> None:
 
 
 def _substrate_terms(inputs, params):
-    from labfric.substrates import MeasuredProfile, parse_substrate_terms, profile_from_measurement
+    from labfric.contact.substrates import MeasuredProfile, parse_substrate_terms, profile_from_measurement
 
     band = params.get("band")
     if band:
@@ -399,8 +399,8 @@ def choose_method(params, terms) -> tuple[str, str]:
 # ---------------------------------------------------------------------------------------------
 
 def run_hysteresis(inputs, params) -> Result:
-    from labfric.contact_spectral import ViscoelasticBlock, solve_curve
-    from labfric.substrates import SumProfile
+    from labfric.contact.spectral import ViscoelasticBlock, solve_curve
+    from labfric.contact.substrates import SumProfile
 
     t0 = time.perf_counter()
     notes: list[str] = []
@@ -560,14 +560,14 @@ def run_hysteresis(inputs, params) -> Result:
 
 def _run_fe(params, terms, substrate_text, method, reason, series, material_info, shift, block, pressure,
             speeds, tolerance, workers, notes, t0, yeoh=None, yeoh_info=None) -> Result:
-    """The time-domain FE method (``labfric.contact_fe``, or ``labfric.contact_fe_finite`` with a
+    """The time-domain FE method (``labfric.contact.fe``, or ``labfric.contact.fe_finite`` with a
     ``yeoh`` model): every speed at the resolution (``resolution`` = P2 elements per substrate
     period, 4 time steps per element width so that the substrate moves half a node spacing per
     step) and at half of it for the error estimate. The finite-strain contact Newton needs about
     32 elements per period on a steep profile (the multi-indenter), so its coarse rung is never
     below 32 unless the fine one is (48 elements: 32; its estimate is then conservative)."""
-    from labfric.contact_fe import FEResolution, solve_fe_curve
-    from labfric.substrates import SumProfile
+    from labfric.contact.fe import FEResolution, solve_fe_curve
+    from labfric.contact.substrates import SumProfile
 
     if block.height_m is None:
         raise InputError("method=fe needs a finite block_height (m)")
@@ -575,7 +575,7 @@ def _run_fe(params, terms, substrate_text, method, reason, series, material_info
     if length is not None and not length > 0.0:
         raise InputError(f"block_length must be > 0 m, got {length}")
     try:
-        from labfric.contact_fe import prony_for_time_domain
+        from labfric.contact.fe import prony_for_time_domain
 
         prony_for_time_domain(block.material)
     except ValueError as exc:
@@ -671,11 +671,11 @@ def _run_fe(params, terms, substrate_text, method, reason, series, material_info
         "by the period, averaged over x in each mesh row (depth = row centre); fit: least squares on ln q "
         "against y over the rows where q >= 1e-4 max q")
     if params.get("static"):
-        from labfric.contact_fe import solve_fe_static
+        from labfric.contact.fe import solve_fe_static
 
         pressures = [float(p) for p in (params.get("pressures") or [pressure])]
         if yeoh is not None:
-            from labfric.contact_fe_finite import solve_fe_finite_static
+            from labfric.contact.fe_finite import solve_fe_finite_static
 
             try:
                 static = solve_fe_finite_static(profile, block, pressures, resolution, block_length_m=length, yeoh=yeoh)
@@ -699,7 +699,7 @@ def _run_fe(params, terms, substrate_text, method, reason, series, material_info
 
 
 def _profile_entry(speed: float, depths, q) -> dict:
-    from labfric.contact_spectral import exponential_fit
+    from labfric.contact.spectral import exponential_fit
 
     Q0, a, r2 = exponential_fit(depths, q)
     return {"speed_m_s": float(speed), "depth_m": [float(y) for y in depths], "q_W_m3": [float(v) for v in q],
@@ -708,10 +708,10 @@ def _profile_entry(speed: float, depths, q) -> dict:
 
 def _spectral_dissipation_profiles(groups, curves, block, speeds, params) -> list[dict]:
     """Per speed, the x-mean dissipation density q(y) (W/m^3) against the depth below the surface,
-    from the harmonic solution (``contact_spectral.dissipation_profile``), summed over the scales
+    from the harmonic solution (``contact.spectral.dissipation_profile``), summed over the scales
     when they are computed separately, and its exponential fit. The depths are log-spaced from
     1/1000 of the largest period to the block height (2 periods for a half-space)."""
-    from labfric.contact_spectral import default_depths, dissipation_profile
+    from labfric.contact.spectral import default_depths, dissipation_profile
 
     period = max(float(g.period_m) for g in groups)
     depths = default_depths(period, block.height_m, int(params.get("depth_points") or 50))
@@ -729,8 +729,8 @@ def _static_curve(groups, curves, block, params, pressure) -> dict:
     profile. It is the end state of an infinitely long hold; a hold of t_hold that is short against
     the longest relaxation time would be stiffer (G(t_hold) > G_inf). Resolution: ``resolution`` or
     the sliding curve's, with N/2 and N/4 for the error estimates (as ``error_estimates``)."""
-    from labfric.contact_spectral import error_estimates, solve_steady_contact
-    from labfric.substrates import SumProfile
+    from labfric.contact.spectral import error_estimates, solve_steady_contact
+    from labfric.contact.substrates import SumProfile
 
     profile = groups[0] if len(groups) == 1 else SumProfile(tuple(groups))
     n = int(params.get("resolution") or max(c.resolution for c in curves))

@@ -1,7 +1,7 @@
 """Time-temperature superposition of DMA frequency sweeps (thesis sections 2.5.2 and 4.2.2).
 
 One isotherm per ``dma.frequency_sweep`` measurement (its ``temperature_C``). All isotherms are
-shifted at once (``labfric.tts``): one global least-squares fit of the horizontal shifts a_T and
+shifted at once (``labfric.models.tts``): one global least-squares fit of the horizontal shifts a_T and
 of separate vertical shifts b_T' (storage) and b_T'' (loss) against smooth master curves of
 log G' and log G'' in log reduced frequency, anchored at the reference temperature. The
 isotherm at T is moved to the reduced frequency a_T f and multiplied by b_T (CLI contract).
@@ -135,7 +135,7 @@ def _reused_shifts(previous: dict, temperatures, reference_C: float, source: str
     """log10 a_T of the earlier result at ``temperatures``, referred to ``reference_C``: the
     earlier shift where a temperature matches within 0.5 K, else its WLF law (or monotone
     interpolation of its shifts inside their range)."""
-    from labfric.tts import _pchip, _wlf
+    from labfric.models.tts import _pchip, _wlf
 
     rows = sorted(previous["shifts"], key=lambda r: float(r["temperature_C"]))
     Tp = np.array([float(r["temperature_C"]) for r in rows])
@@ -242,7 +242,7 @@ def _vendor_comparison(fit, vendor: dict, sweeps) -> tuple[dict, list[str]]:
     """Our log10 a_T against the vendor's shift list at our temperatures, both referred to our
     reference temperature (the vendor's list is interpolated monotonically in T and its value at
     our reference subtracted: for a WLF list that is Eq. 17)."""
-    from labfric.tts import _pchip
+    from labfric.models.tts import _pchip
 
     Tv = np.array([r["temperature_C"] for r in vendor["shifts"]])
     hv = np.array([r["log10_aT"] for r in vendor["shifts"]])
@@ -278,7 +278,7 @@ def _vendor_comparison(fit, vendor: dict, sweeps) -> tuple[dict, list[str]]:
 
 
 def mastering(inputs: Inputs, params: dict) -> Result:
-    from labfric.tts import fit_moduli, moduli_isotherms
+    from labfric.models.tts import fit_moduli, moduli_isotherms
 
     all_sweeps = inputs.of_kind("dma.frequency_sweep")
     if not all_sweeps:
@@ -490,7 +490,7 @@ def _colorbar(fig, ax, cmap, norm):
 
 def plot(result: Result) -> dict:
     from labfric.figures import new_figure
-    from labfric.viscoelastic import R_GAS
+    from labfric.models.viscoelastic import R_GAS
 
     d = result.data
     master = pd.DataFrame(d.get("master_curve") or [])
@@ -526,7 +526,7 @@ def plot(result: Result) -> dict:
                  capsize=2, label="fitted shifts")
     wlf = d.get("wlf") or {}
     if wlf.get("C1") is not None:
-        from labfric.tts import _wlf
+        from labfric.models.tts import _wlf
 
         floor = Tref - float(wlf["C2"])
         TT = np.linspace(max(Ts.min(), floor + 1.0), Ts.max(), 200)
@@ -664,7 +664,7 @@ def _friction_points(inputs: Inputs) -> pd.DataFrame:
 
 
 def friction_master(inputs: Inputs, params: dict) -> Result:
-    from labfric.tts import fit_friction_master
+    from labfric.models.tts import fit_friction_master
 
     points = _friction_points(inputs)
     keys = np.round(points["temperature_C"] / SAME_TEMPERATURE_K) * SAME_TEMPERATURE_K

@@ -26,7 +26,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
-from labfric.surface_physics import DETREND_MODES, band_pass, detrend, power_spectrum_1d, uniform_profile
+from labfric.models.surface_physics import DETREND_MODES, band_pass, detrend, power_spectrum_1d, uniform_profile
 
 
 def band_edges(params: dict, dx: float, length: float) -> list[float]:

@@ -4,7 +4,7 @@ interconverted curves of the other domain (thesis sections 2.9.2-2.9.3, 4.3.1; p
 Input, in this order: a CSV table named by the ``table`` parameter; else the ``mastering`` result
 (its ``master_curve``: reduced frequency, G', G''); else the one plain CSV table given, with
 columns ``frequency_Hz``, ``storage_modulus_Pa``, ``loss_modulus_Pa`` (frequency domain) or
-``time_s``, ``modulus_Pa`` (time domain). The fit is ``labfric.prony_fit.fit_prony``: NNLS on a
+``time_s``, ``modulus_Pa`` (time domain). The fit is ``labfric.models.prony_fit.fit_prony``: NNLS on a
 fixed log-spaced grid of relaxation times (allowed 2 decades beyond the data), then variable
 projection on the relaxation times; G' and G'' are fitted together on relative residuals; the
 number of terms is given (``n_terms``) or chosen by the stated criterion.
@@ -25,8 +25,8 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
-from labfric.prony_fit import ModulusData, PronyFit, evaluate, fit_prony, window_grid
-from labfric.viscoelastic import PronySeries
+from labfric.models.prony_fit import ModulusData, PronyFit, evaluate, fit_prony, window_grid
+from labfric.models.viscoelastic import PronySeries
 
 FREQUENCY_COLUMNS = ("frequency_Hz", "storage_modulus_Pa", "loss_modulus_Pa")
 TIME_COLUMNS = ("time_s", "modulus_Pa")

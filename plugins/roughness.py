@@ -40,7 +40,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
-from labfric.surface_physics import (DETREND_MODES, cutoffs_from_psd, detrend, fit_hdc_self_affine,
+from labfric.models.surface_physics import (DETREND_MODES, cutoffs_from_psd, detrend, fit_hdc_self_affine,
                                      fit_psd_hurst,
                                      height_difference_correlation, log_bin, power_spectrum_1d,
                                      uniform_profile, window_function)

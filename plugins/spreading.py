@@ -16,7 +16,7 @@ Where the numbers come from:
   ``[substrate]`` keys of the same names;
 * liquids: ``liquids`` (names, default the scene's ``conditions.lubricant``), their components from
   ``liquid_table`` (a CSV; needed for lubricants such as soap solutions that have no literature
-  split) or from ``labfric.liquids``.
+  split) or from ``labfric.models.liquids``.
 * Or, with ``interfacial`` (a CSV with liquid, gamma_RL, gamma_RF, gamma_FL in mN/m; ``thesis`` for
   the thesis' Tables 15-16, selected by ``rubber``), the interfacial energies are taken as given
   and only S is computed.
@@ -30,10 +30,10 @@ import numpy as np
 import pandas as pd
 
 from labfric import hookimpl
-from labfric import liquids as liquid_db
+from labfric.models import liquids as liquid_db
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result, lookup
 from labfric.errors import InputError
-from labfric.surface_physics import interfacial_energy, spreading_coefficient
+from labfric.models.surface_physics import interfacial_energy, spreading_coefficient
 
 
 def parse_names(value) -> list[str]:

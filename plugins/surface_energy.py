@@ -18,7 +18,7 @@ a table with a ``drop`` column has one drop per (liquid, drop); otherwise every 
 The liquids' surface tension components come, in this order, from the ``liquids`` CSV parameter
 (the user's explicit choice), from the angle table's own ``gamma_*_mN_m`` columns (two of the
 three at least; a lone total, as an instrument header gives it, only checks the database value),
-or from ``labfric.liquids`` (``liquid_data`` chooses the built-in set: literature values with
+or from ``labfric.models.liquids`` (``liquid_data`` chooses the built-in set: literature values with
 their sources by default).
 """
 
@@ -32,8 +32,8 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
-from labfric import liquids as liquid_db
-from labfric.surface_physics import fit_line, owrk_coordinates, owrk_dy_dtheta
+from labfric.models import liquids as liquid_db
+from labfric.models.surface_physics import fit_line, owrk_coordinates, owrk_dy_dtheta
 
 #: angles are read to 0.1 deg; drops that agree exactly still have this much uncertainty
 ANGLE_RESOLUTION_DEG = 0.1

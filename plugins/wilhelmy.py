@@ -15,7 +15,7 @@ means the fit range holds something other than a straight wetting line.
 
 Geometry and liquid come from the measurement's metadata (``specimen`` {``wetted_length_m`` or
 ``width_m`` and ``thickness_m``}, ``liquid`` {``name``, ``gamma_total_mN_m``, ``density_kg_m3``}),
-then from ``labfric.liquids`` by the liquid's name; parameters override both.
+then from ``labfric.models.liquids`` by the liquid's name; parameters override both.
 """
 
 from __future__ import annotations
@@ -26,10 +26,10 @@ import numpy as np
 import pandas as pd
 
 from labfric import hookimpl
-from labfric import liquids as liquid_db
+from labfric.models import liquids as liquid_db
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
-from labfric.surface_physics import G_STANDARD, fit_line, wilhelmy_contact_angle
+from labfric.models.surface_physics import G_STANDARD, fit_line, wilhelmy_contact_angle
 
 BUOYANCY_TOLERANCE = 0.3  # relative difference of fitted and expected slope that earns a warning
 

@@ -1,9 +1,9 @@
-"""Verification of the time-domain finite-element hysteresis-friction solver (labfric.contact_fe).
+"""Verification of the time-domain finite-element hysteresis-friction solver (labfric.contact.fe).
 
 Independent truths: the closed-form compliance of an elastic layer bonded to a rigid back
 (Carbone & Mangialardi 2008, J. Mech. Phys. Solids 56:684, written out here), the full-contact
 friction of a sinusoid mu = k h^2 Im K(kv) / (2 p0) with K = 1/C the harmonic's stiffness (for a
-half-space (k h)^2 E''(kv) / (4 (1 - nu^2) p0), see labfric.contact_spectral), numerical quadrature
+half-space (k h)^2 E''(kv) / (4 (1 - nu^2) p0), see labfric.contact.spectral), numerical quadrature
 of a Maxwell arm's dissipation, the Karush-Kuhn-Tucker conditions of the contact problem, the
 energy balance (work of the tangential force = energy dissipated in the Prony arms over a steady
 period), and the steady-state spectral method (a different discretisation of the same physics,
@@ -19,11 +19,11 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from labfric.contact_fe import (FEResolution, _Factorised, arm_dissipation_coefficients, build_block_mesh,
+from labfric.contact.fe import (FEResolution, _Factorised, arm_dissipation_coefficients, build_block_mesh,
                                 constrained_cg, prony_for_time_domain, solve_fe_sliding)
-from labfric.contact_spectral import ShiftedModulus, ViscoelasticBlock, solve_steady_contact
-from labfric.substrates import SineProfile, parse_substrate
-from labfric.viscoelastic import PronySeries
+from labfric.contact.spectral import ShiftedModulus, ViscoelasticBlock, solve_steady_contact
+from labfric.contact.substrates import SineProfile, parse_substrate
+from labfric.models.viscoelastic import PronySeries
 
 # standard linear solid in shear: G(t) = G_inf + G_1 exp(-t/tau); tan(delta) peaks at
 # omega = sqrt(G_0/G_inf)/tau
@@ -249,10 +249,10 @@ def test_analysis_method_fe_and_auto(tmp_path):
 @pytest.mark.parametrize("amplitude, p0", [(2e-6, 1e6), (1e-4, 0.3e6)])
 def test_dissipation_by_depth_matches_the_harmonic_field(amplitude, p0):
     """The FE's per-row x-mean dissipation density of a steady period against the spectral
-    method's harmonic field (contact_spectral.dissipation_profile, itself checked against a closed
+    method's harmonic field (contact.spectral.dissipation_profile, itself checked against a closed
     form and its depth integral) averaged over the same rows: full and partial contact on a layer,
     2 % per row at 32 elements per period; the rows add up to the dissipated power per unit area."""
-    from labfric.contact_spectral import dissipation_profile
+    from labfric.contact.spectral import dissipation_profile
 
     wavelength, H = 2e-3, 1e-3
     profile = parse_substrate(f"sine:wavelength={wavelength},amplitude={amplitude}")
@@ -277,7 +277,7 @@ def test_fe_static_indentation_matches_westergaard():
     spectral static solution (the closed-form layer compliance) to the same tolerances."""
     from test_contact_spectral import westergaard_static  # tests/ is on sys.path (rootdir-less test modules)
 
-    from labfric.contact_fe import solve_fe_static
+    from labfric.contact.fe import solve_fe_static
 
     wavelength, h = 2e-3, 1e-4
     profile = parse_substrate(f"sine:wavelength={wavelength},amplitude={h}")

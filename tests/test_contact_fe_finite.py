@@ -1,5 +1,5 @@
 """Verification of the finite-strain (Yeoh, Simo-type Prony) time-domain FE solver
-(labfric.contact_fe_finite).
+(labfric.contact.fe_finite).
 
 Independent truths, each derived here:
 1. the Yeoh stress and tangent against finite differences of the energy W(I1b) written out
@@ -26,14 +26,14 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from labfric.contact_fe import FEResolution, solve_fe_sliding, solve_fe_static
-from labfric.contact_fe_finite import (ProblemState, SimoArms, Yeoh, _cofactor, _voigt, assemble,
+from labfric.contact.fe import FEResolution, solve_fe_sliding, solve_fe_static
+from labfric.contact.fe_finite import (ProblemState, SimoArms, Yeoh, _cofactor, _voigt, assemble,
                                        build_finite_mesh, deformation_gradient, green_lagrange,
                                        pure_shear_nominal_stress, solve_fe_finite_sliding,
                                        solve_fe_finite_static, solve_prescribed, yeoh_plane_strain)
-from labfric.contact_spectral import ViscoelasticBlock
-from labfric.substrates import SineProfile, parse_substrate
-from labfric.viscoelastic import PronySeries
+from labfric.contact.spectral import ViscoelasticBlock
+from labfric.contact.substrates import SineProfile, parse_substrate
+from labfric.models.viscoelastic import PronySeries
 
 H_CB40 = Yeoh(0.580e6, 0.0525e6, 0.174e6)   # thesis Table 10, Pa
 

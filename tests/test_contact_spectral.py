@@ -15,10 +15,10 @@ import pytest
 from scipy import fft
 from scipy.linalg import expm
 
-from labfric.contact_spectral import (ViscoelasticBlock, layer_factor, mu_from_energy, polonsky_keer,
+from labfric.contact.spectral import (ViscoelasticBlock, layer_factor, mu_from_energy, polonsky_keer,
                                       solve_curve, solve_steady_contact)
-from labfric.substrates import Profile, SineProfile, parse_substrate
-from labfric.viscoelastic import PronySeries
+from labfric.contact.substrates import Profile, SineProfile, parse_substrate
+from labfric.models.viscoelastic import PronySeries
 
 # A standard linear solid (one Maxwell arm and a spring) in shear:
 # G(t) = G_inf + G_1 exp(-t/tau),  G'' = G_1 w tau / (1 + (w tau)^2), tan(delta) peaks at
@@ -472,7 +472,7 @@ def test_multi_indenter_geometry():
 
 def test_substrate_specifications():
     from labfric.errors import InputError
-    from labfric.substrates import MeasuredProfile, SumProfile
+    from labfric.contact.substrates import MeasuredProfile, SumProfile
 
     two = parse_substrate("sine:wavelength=2e-3,amplitude=1e-3+sine:wavelength=5e-4,height=2e+0")
     assert isinstance(two, SumProfile) and two.period_m == pytest.approx(2e-3)
@@ -500,7 +500,7 @@ def test_dissipation_density_full_contact_closed_form():
     (sxx - syy)/2 = |sxy| = p1 k y exp(-k y) (p1 = 2 |G*| k a the pressure amplitude) and the mean
     loss per volume is q(y) = 4 omega G'' k^4 a^2 y^2 exp(-2 k y), derived by hand; its integral
     (omega G'' k a^2) is the work of the pressure on the slopes, (k a)^2 G'' v."""
-    from labfric.contact_spectral import dissipation_profile
+    from labfric.contact.spectral import dissipation_profile
 
     wavelength, amplitude = 2e-3, 1e-6
     k = 2 * math.pi / wavelength
@@ -522,7 +522,7 @@ def test_dissipation_density_integrates_to_the_dissipated_power(height, poisson,
     """Energy balance of the depth profile in partial contact: int_0^H q dy = mu_energy p0 v (the
     power the pressure puts in at the surface, the solver's own sum over harmonics) to 1 %, for a
     half-space and bonded layers, incompressible and with an elastic bulk modulus."""
-    from labfric.contact_spectral import dissipation_profile
+    from labfric.contact.spectral import dissipation_profile
 
     block = ViscoelasticBlock(SLS, poisson=poisson, height_m=height)
     speed = 3 * 2e-3 / (2 * math.pi * TAU)
@@ -538,7 +538,7 @@ def test_dissipation_density_integrates_to_the_dissipated_power(height, poisson,
 
 
 def test_exponential_fit_recovers_an_exponential():
-    from labfric.contact_spectral import exponential_fit
+    from labfric.contact.spectral import exponential_fit
 
     y = np.logspace(-6, -2, 50)
     Q0, a, r2 = exponential_fit(y, 3e5 * np.exp(-1234.0 * y), floor=0.0)

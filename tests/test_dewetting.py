@@ -1,5 +1,5 @@
 """Dewetting speed v_d = S^2 / (h_min eta E') with Hamrock & Dowson's soft-EHL h_min
-(plugins/dewetting.py, labfric.surface_physics.hamrock_dowson_soft_min_film).
+(plugins/dewetting.py, labfric.models.surface_physics.hamrock_dowson_soft_min_film).
 
 Truths: the formulas evaluated by hand here, the Prony series sum written out, a power-law master
 curve (exact under log-log interpolation), the WLF shift.
@@ -15,8 +15,8 @@ import pytest
 from labfric.analysis import Inputs, Result
 from labfric.errors import InputError
 from labfric.plugins.dewetting import ANALYSIS
-from labfric.surface_physics import effective_modulus, hamrock_dowson_soft_min_film
-from labfric.viscoelastic import PronySeries
+from labfric.models.surface_physics import effective_modulus, hamrock_dowson_soft_min_film
+from labfric.models.viscoelastic import PronySeries
 
 SCENE = {"material": {"name": "H-CB40"},
          "substrate": {"profile": "sine:wavelength=2e-3,amplitude=1e-3,tip_radius=210e-6"},

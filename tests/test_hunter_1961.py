@@ -1,11 +1,11 @@
 """Hunter (1961): a rigid cylinder sliding/rolling on a standard-linear-solid half-space.
 
-The reference (labfric.hunter) has two independent parts: a semi-analytical solution in Hunter's
+The reference (labfric.contact.analytic) has two independent parts: a semi-analytical solution in Hunter's
 manner (Chebyshev / Bessel inversion of the reduced equation, one root find) and a real-space
 boundary-element solution of the isolated steady contact with the exact moving-load Green's
 function. The BEM is checked against truths of its own (a direct quadrature of the hereditary
 integral, Hertz at both speed limits, the analytic low-speed asymptote mu = (E_g/E_r - 1) v tau/R),
-the two against each other, and then the periodic spectral solver (labfric.contact_spectral) is
+the two against each other, and then the periodic spectral solver (labfric.contact.spectral) is
 checked against the semi-analytical solution on an array of far-apart parabolic cylinders.
 """
 
@@ -17,11 +17,11 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from labfric.contact_spectral import ViscoelasticBlock, solve_steady_contact
-from labfric.hunter import (StandardLinearSolid, hertz_half_width, hertz_peak_pressure, hunter_mu,
+from labfric.contact.spectral import ViscoelasticBlock, solve_steady_contact
+from labfric.contact.analytic import (StandardLinearSolid, hertz_half_width, hertz_peak_pressure, hunter_mu,
                             hunter_solution, moving_line_load_displacement, solve_rolling_contact)
-from labfric.substrates import Profile
-from labfric.viscoelastic import PronySeries
+from labfric.contact.substrates import Profile
+from labfric.models.viscoelastic import PronySeries
 
 # one-term shear Prony series, incompressible: plane-strain E* = 4 G; E_g / E_r = 3
 G_INF, G_1, TAU = 1.0e6, 2.0e6, 1.0

@@ -13,7 +13,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from labfric import hyperelastic_models as hm
+from labfric.models import hyperelastic as hm
 from labfric.analysis import Inputs
 from labfric.data import read_table
 from labfric.errors import InputError

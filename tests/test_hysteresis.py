@@ -76,7 +76,7 @@ def test_full_contact_analytic_through_the_analysis(tmp_path):
 
 
 def test_method_choice():
-    from labfric.substrates import parse_substrate_terms
+    from labfric.contact.substrates import parse_substrate_terms
 
     terms = parse_substrate_terms("multi-indenter")
     assert plugin.choose_method({"method": "fe"}, terms)[0] == "fe"
@@ -94,7 +94,7 @@ def test_method_choice():
 def test_temperature_shift_is_time_temperature_superposition():
     """With a horizontal WLF shift only, mu(v, T) = mu(a_T v, T_ref) exactly (every harmonic's
     frequency k v is scaled by a_T): the definition of the shift, not the solver."""
-    from labfric.viscoelastic import wlf_log10_aT
+    from labfric.models.viscoelastic import wlf_log10_aT
 
     mastering = Result(data={"reference_temperature_C": 20.0, "wlf": {"C1": 8.86, "C2": 101.6},
                              "activation_energy_kJ_mol": {"storage": None, "loss": None}})
@@ -266,7 +266,7 @@ def test_finite_strain_inputs():
     with pytest.raises(InputError, match="Yeoh"):
         run(Inputs(results={"hyperelastic": mooney}), finite_strain="true", **common)
     from labfric.plugins.hysteresis import _yeoh
-    from labfric.viscoelastic import PronySeries
+    from labfric.models.viscoelastic import PronySeries
 
     notes: list = []
     series = PronySeries.from_table18("H-CB40")

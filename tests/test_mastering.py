@@ -15,7 +15,7 @@ import pytest
 from labfric.analysis import Inputs, Result
 from labfric.errors import InputError
 from labfric.measurement import Measurement
-from labfric.viscoelastic import PronySeries, arrhenius_log10_bT, wlf_log10_aT
+from labfric.models.viscoelastic import PronySeries, arrhenius_log10_bT, wlf_log10_aT
 
 C1, C2, TREF = 5.61, 80.42, 20.0
 EA = {"storage": 3.92e3, "loss": 6.86e3}

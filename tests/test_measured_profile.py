@@ -15,8 +15,8 @@ import pytest
 
 from labfric.errors import InputError
 from labfric.plugins import hysteresis as plugin
-from labfric.substrates import MeasuredProfile, read_profile_file
-from labfric.viscoelastic import PronySeries
+from labfric.contact.substrates import MeasuredProfile, read_profile_file
+from labfric.models.viscoelastic import PronySeries
 
 SAMPLES = Path(__file__).resolve().parents[1] / "sample_data"
 PERIOD = 2e-3

@@ -15,7 +15,7 @@ from labfric.analysis import Inputs
 from labfric.errors import InputError
 from labfric.measurement import Measurement
 from labfric.plugins.profile_scales import ANALYSIS
-from labfric.substrates import read_profile_file
+from labfric.contact.substrates import read_profile_file
 
 DX = 1e-6
 X = DX * np.arange(10001)  # 10 mm between the end points: whole periods of both waves

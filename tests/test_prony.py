@@ -16,7 +16,7 @@ import pytest
 from labfric.analysis import Inputs, Result
 from labfric.errors import InputError
 from labfric.plugins.prony import ANALYSIS
-from labfric.viscoelastic import PronySeries
+from labfric.models.viscoelastic import PronySeries
 
 FREQ = np.logspace(-7, 8, 151)
 TRUTH = PronySeries.from_table18("H-CB40")

@@ -1,4 +1,4 @@
-"""The Prony engine (labfric.prony_fit) against the analytic Prony relations and the thesis' Table 18.
+"""The Prony engine (labfric.models.prony_fit) against the analytic Prony relations and the thesis' Table 18.
 
 Truths are the Table 18 series themselves (G0 = 2 C10 / g_inf with Table 10's C10), evaluated
 here with the closed-form relations written out independently of the engine's kernels.
@@ -10,8 +10,8 @@ import warnings
 import numpy as np
 import pytest
 
-from labfric.prony_fit import ModulusData, evaluate, fit_prony, interconvert, kernels
-from labfric.viscoelastic import PronySeries
+from labfric.models.prony_fit import ModulusData, evaluate, fit_prony, interconvert, kernels
+from labfric.models.viscoelastic import PronySeries
 
 FREQ = np.logspace(-7, 8, 151)
 OMEGA = 2 * math.pi * FREQ

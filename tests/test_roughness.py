@@ -1,4 +1,4 @@
-"""Roughness: HDC, PSD and self-affine fit (plugins/roughness.py, labfric.surface_physics).
+"""Roughness: HDC, PSD and self-affine fit (plugins/roughness.py, labfric.models.surface_physics).
 
 Truths: synthetic self-affine profiles made here by Fourier filtering with a known Hurst exponent
 (a window cut out of a four times longer periodic profile, so it is not periodic), analytic HDC and
@@ -17,7 +17,7 @@ import pytest
 from labfric.analysis import Inputs
 from labfric.measurement import Measurement
 from labfric.plugins.roughness import ANALYSIS
-from labfric.surface_physics import (detrend, height_difference_correlation, log_bin,
+from labfric.models.surface_physics import (detrend, height_difference_correlation, log_bin,
                                      power_spectrum_1d)
 
 DX = 0.5e-6  # a confocal profilometer's lateral step

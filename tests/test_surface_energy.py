@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from labfric import liquids
+from labfric.models import liquids
 from labfric.analysis import Inputs
 from labfric.data import table_path
 from labfric.errors import InputError

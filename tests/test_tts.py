@@ -1,4 +1,4 @@
-"""labfric.tts against an independent truth made here: the thesis' Table 18 Prony series shifted with
+"""labfric.models.tts against an independent truth made here: the thesis' Table 18 Prony series shifted with
 the Table 8 WLF constants and the Table 9 activation energies through viscoelastic.py's laws."""
 
 import math
@@ -6,8 +6,8 @@ import math
 import numpy as np
 import pytest
 
-from labfric import tts
-from labfric.viscoelastic import PronySeries, arrhenius_log10_bT, wlf_log10_aT, wlf_rereference
+from labfric.models import tts
+from labfric.models.viscoelastic import PronySeries, arrhenius_log10_bT, wlf_log10_aT, wlf_rereference
 
 C1, C2, TREF = 5.61, 80.42, 20.0          # Table 8, H-CB80
 EA_STORAGE, EA_LOSS = 3.92e3, 6.86e3      # Table 9, H-CB80 (J/mol)

@@ -1,5 +1,5 @@
-"""Benchmark of the finite-strain time-domain FE solver ``labfric.contact_fe_finite`` (suite ``fe``,
-part ``finite``), beside the small-strain linear solver ``labfric.contact_fe``.
+"""Benchmark of the finite-strain time-domain FE solver ``labfric.contact.fe_finite`` (suite ``fe``,
+part ``finite``), beside the small-strain linear solver ``labfric.contact.fe``.
 
 1. The thesis case: H-CB40 (Table 18 Prony series, Table 10 Yeoh as the relaxed response),
    multi-indenter (2 mm wavelength, 2 mm height, 210 um tip radius), 0.26 MPa, 10 mm block,
@@ -24,10 +24,10 @@ from labfric.bench import Table
 
 
 def _thesis_case():
-    from labfric.contact_fe_finite import Yeoh
-    from labfric.contact_spectral import ViscoelasticBlock
-    from labfric.substrates import parse_substrate
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.fe_finite import Yeoh
+    from labfric.contact.spectral import ViscoelasticBlock
+    from labfric.contact.substrates import parse_substrate
+    from labfric.models.viscoelastic import PronySeries
 
     profile = parse_substrate("multi-indenter")
     block = ViscoelasticBlock(PronySeries.from_table18("H-CB40"), 0.5, 10e-3)
@@ -35,9 +35,9 @@ def _thesis_case():
 
 
 def thesis_table(quick: bool = False) -> Table:
-    from labfric.contact_fe import FEResolution, solve_fe_sliding
-    from labfric.contact_fe_finite import solve_fe_finite_sliding
-    from labfric.contact_spectral import solve_steady_contact
+    from labfric.contact.fe import FEResolution, solve_fe_sliding
+    from labfric.contact.fe_finite import solve_fe_finite_sliding
+    from labfric.contact.spectral import solve_steady_contact
 
     profile, block, yeoh = _thesis_case()
     v, p0 = 1e-2, 0.26e6
@@ -72,7 +72,7 @@ def thesis_table(quick: bool = False) -> Table:
                        f"{spectral.contact_fraction:.4f}, indentation {spectral.indentation_mean_m * 1e6:.2f} um; "
                        "linear_error_vs_spectral shows the discretisation error of this mesh and step family")
     table.notes.append("change_vs_finest: |mu_h / mu_finest - 1| of the finite-strain ladder")
-    table.notes.append("linear: labfric.contact_fe (small strain, same relaxed modulus 2 C10, same mesh and steps)")
+    table.notes.append("linear: labfric.contact.fe (small strain, same relaxed modulus 2 C10, same mesh and steps)")
     table.notes.append("tensile_share_max: the largest tensile nodal contact force admitted at a step (share of the "
                        "load; the P2 node-to-surface artefact at the contact edges, see contact_fe_finite)")
     table.notes.append("target (issue 6): 2 % in < 60 s; meshes coarser than 32 elements per period do not "
@@ -81,8 +81,8 @@ def thesis_table(quick: bool = False) -> Table:
 
 
 def static_table(quick: bool = False) -> Table:
-    from labfric.contact_fe import FEResolution, solve_fe_static
-    from labfric.contact_fe_finite import solve_fe_finite_static
+    from labfric.contact.fe import FEResolution, solve_fe_static
+    from labfric.contact.fe_finite import solve_fe_finite_static
 
     profile, block, yeoh = _thesis_case()
     pressures = [0.026e6, 0.1e6, 0.26e6] if quick else [0.026e6, 0.1e6, 0.26e6, 0.5e6]
@@ -113,11 +113,11 @@ def static_table(quick: bool = False) -> Table:
 
 
 def small_strain_table(quick: bool = False) -> Table:
-    from labfric.contact_fe import FEResolution
-    from labfric.contact_fe_finite import solve_fe_finite_sliding
-    from labfric.contact_spectral import ViscoelasticBlock
-    from labfric.substrates import SineProfile
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.fe import FEResolution
+    from labfric.contact.fe_finite import solve_fe_finite_sliding
+    from labfric.contact.spectral import ViscoelasticBlock
+    from labfric.contact.substrates import SineProfile
+    from labfric.models.viscoelastic import PronySeries
 
     g_inf_abs, g_1, tau = 1.0e6, 9.0e6, 1.0e-2
     g0 = g_inf_abs + g_1

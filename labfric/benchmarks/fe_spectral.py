@@ -32,16 +32,16 @@ PRESSURE_PA = 0.26e6
 
 
 def _thesis_case():
-    from labfric.contact_spectral import ViscoelasticBlock
-    from labfric.substrates import parse_substrate
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.spectral import ViscoelasticBlock
+    from labfric.contact.substrates import parse_substrate
+    from labfric.models.viscoelastic import PronySeries
 
     block = ViscoelasticBlock(PronySeries.from_table18("H-CB40"), poisson=0.5, height_m=10e-3)
     return parse_substrate("multi-indenter"), block
 
 
 def _curve(profile, block, n, tol, workers=1):
-    from labfric.contact_spectral import _solve_speeds
+    from labfric.contact.spectral import _solve_speeds
 
     t0 = time.perf_counter()
     states = _solve_speeds(profile, block, PRESSURE_PA, SPEEDS_M_S, n, tol, workers)
@@ -74,9 +74,9 @@ def ladder_table(quick: bool = False) -> Table:
 
 
 def full_contact_table(quick: bool = False) -> Table:
-    from labfric.contact_spectral import ViscoelasticBlock, solve_steady_contact
-    from labfric.substrates import SineProfile
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.spectral import ViscoelasticBlock, solve_steady_contact
+    from labfric.contact.substrates import SineProfile
+    from labfric.models.viscoelastic import PronySeries
 
     G_inf, G_1, tau = 1.0e6, 9.0e6, 1.0e-2
     sls = PronySeries.from_arrays(G_inf + G_1, [G_1 / (G_inf + G_1)], [tau], G_inf / (G_inf + G_1))
@@ -108,7 +108,7 @@ def full_contact_table(quick: bool = False) -> Table:
 
 
 def iteration_table(quick: bool = False) -> Table:
-    from labfric.contact_spectral import solve_steady_contact
+    from labfric.contact.spectral import solve_steady_contact
 
     profile, block = _thesis_case()
     n, v = 2048, 1.0
@@ -124,9 +124,9 @@ def iteration_table(quick: bool = False) -> Table:
 
 
 def granite_table(quick: bool = False) -> Table:
-    from labfric.contact_spectral import ViscoelasticBlock, solve_steady_contact
-    from labfric.substrates import read_profile_file
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.spectral import ViscoelasticBlock, solve_steady_contact
+    from labfric.contact.substrates import read_profile_file
+    from labfric.models.viscoelastic import PronySeries
 
     from labfric.sample import sample_dir
 

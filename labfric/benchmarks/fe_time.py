@@ -1,4 +1,4 @@
-"""Benchmark of the time-domain finite-element hysteresis solver ``labfric.contact_fe`` (suite ``fe``).
+"""Benchmark of the time-domain finite-element hysteresis solver ``labfric.contact.fe`` (suite ``fe``).
 
 Every table prints the wall time against the error of each configuration tried (a resolution
 ladder: P2 elements per substrate period and time steps per period lambda / v).
@@ -30,7 +30,7 @@ WAVELENGTH, P0 = 2e-3, 0.3e6
 
 
 def _sls():
-    from labfric.viscoelastic import PronySeries
+    from labfric.models.viscoelastic import PronySeries
 
     G_0 = G_INF + G_1
     return PronySeries.from_arrays(G_0, [G_1 / G_0], [TAU], G_INF / G_0)
@@ -38,8 +38,8 @@ def _sls():
 
 def _full_contact_case():
     """(profile, block, speeds, closed-form mu per speed)."""
-    from labfric.contact_spectral import ViscoelasticBlock
-    from labfric.substrates import SineProfile
+    from labfric.contact.spectral import ViscoelasticBlock
+    from labfric.contact.substrates import SineProfile
 
     k = 2 * math.pi / WAVELENGTH
     H = 1.0 / k
@@ -59,7 +59,7 @@ def _full_contact_case():
 
 
 def full_contact_table(quick: bool = False) -> Table:
-    from labfric.contact_fe import FEResolution, solve_fe_sliding
+    from labfric.contact.fe import FEResolution, solve_fe_sliding
 
     profile, block, speeds, expected = _full_contact_case()
     table = Table("hysteresis FE: full contact on a sinusoid, SLS, 5 speeds through the loss peak, layer kH = 1",
@@ -79,7 +79,7 @@ def full_contact_table(quick: bool = False) -> Table:
 
 
 def order_table(quick: bool = False) -> Table:
-    from labfric.contact_fe import FEResolution, solve_fe_sliding
+    from labfric.contact.fe import FEResolution, solve_fe_sliding
 
     profile, block, speeds, expected = _full_contact_case()
     v, truth = speeds[2], expected[2]
@@ -103,10 +103,10 @@ def order_table(quick: bool = False) -> Table:
 
 
 def partial_contact_table(quick: bool = False) -> Table:
-    from labfric.contact_fe import FEResolution, solve_fe_sliding
-    from labfric.contact_spectral import ViscoelasticBlock, solve_steady_contact
-    from labfric.substrates import SineProfile
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.fe import FEResolution, solve_fe_sliding
+    from labfric.contact.spectral import ViscoelasticBlock, solve_steady_contact
+    from labfric.contact.substrates import SineProfile
+    from labfric.models.viscoelastic import PronySeries
 
     g_inf, g_1, tau = 1e6, 2e6, 1.0
     material = PronySeries.from_arrays(g_inf + g_1, [g_1 / (g_inf + g_1)], [tau], g_inf / (g_inf + g_1))
@@ -132,10 +132,10 @@ def partial_contact_table(quick: bool = False) -> Table:
 
 
 def thesis_table(quick: bool = False) -> Table:
-    from labfric.contact_fe import FEResolution, solve_fe_sliding
-    from labfric.contact_spectral import ViscoelasticBlock, solve_steady_contact
-    from labfric.substrates import parse_substrate
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.fe import FEResolution, solve_fe_sliding
+    from labfric.contact.spectral import ViscoelasticBlock, solve_steady_contact
+    from labfric.contact.substrates import parse_substrate
+    from labfric.models.viscoelastic import PronySeries
 
     profile = parse_substrate("multi-indenter")
     block = ViscoelasticBlock(PronySeries.from_table18("H-CB40"), 0.5, 10e-3)
@@ -158,10 +158,10 @@ def thesis_table(quick: bool = False) -> Table:
 
 
 def thesis_speeds_table(quick: bool = False) -> Table:
-    from labfric.contact_fe import FEResolution, solve_fe_sliding
-    from labfric.contact_spectral import ViscoelasticBlock, solve_steady_contact
-    from labfric.substrates import parse_substrate
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.fe import FEResolution, solve_fe_sliding
+    from labfric.contact.spectral import ViscoelasticBlock, solve_steady_contact
+    from labfric.contact.substrates import parse_substrate
+    from labfric.models.viscoelastic import PronySeries
 
     profile = parse_substrate("multi-indenter")
     block = ViscoelasticBlock(PronySeries.from_table18("H-CB40"), 0.5, 10e-3)
@@ -180,10 +180,10 @@ def thesis_speeds_table(quick: bool = False) -> Table:
 
 
 def finite_block_table(quick: bool = False) -> Table:
-    from labfric.contact_fe import FEResolution, solve_fe_sliding
-    from labfric.contact_spectral import ViscoelasticBlock
-    from labfric.substrates import parse_substrate
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.fe import FEResolution, solve_fe_sliding
+    from labfric.contact.spectral import ViscoelasticBlock
+    from labfric.contact.substrates import parse_substrate
+    from labfric.models.viscoelastic import PronySeries
 
     profile = parse_substrate("multi-indenter")
     block = ViscoelasticBlock(PronySeries.from_table18("H-CB40"), 0.5, 5e-3)
@@ -206,10 +206,10 @@ def edge_table(quick: bool = False) -> Table:
     """Where a finite block dissipates, against its length in substrate periods: the split into
     leading / middle / trailing thirds (thesis Figures 137-143 show the leading edge dominating in
     3-D ABAQUS runs; this asks what the linear, frictionless, plane-strain model gives)."""
-    from labfric.contact_fe import FEResolution, solve_fe_sliding
-    from labfric.contact_spectral import ViscoelasticBlock
-    from labfric.substrates import parse_substrate
-    from labfric.viscoelastic import PronySeries
+    from labfric.contact.fe import FEResolution, solve_fe_sliding
+    from labfric.contact.spectral import ViscoelasticBlock
+    from labfric.contact.substrates import parse_substrate
+    from labfric.models.viscoelastic import PronySeries
 
     profile = parse_substrate("sine:wavelength=1e-3,amplitude=5e-5")
     block = ViscoelasticBlock(PronySeries.from_table18("H-CB40"), 0.5, 10e-3)

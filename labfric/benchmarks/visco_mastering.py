@@ -1,4 +1,4 @@
-"""Time-temperature superposition (``labfric.tts``): run time against error of the shift models.
+"""Time-temperature superposition (``labfric.models.tts``): run time against error of the shift models.
 
 Synthetic truth (issue 4): the thesis' H-CB40 Prony series (Table 18), shifted with the H-CB80 WLF
 constants of Table 8 (C1 = 5.61, C2 = 80.42 K at T_ref = 20 degC), 18 isotherms from -40 to
@@ -24,8 +24,8 @@ from pathlib import Path
 import numpy as np
 
 from labfric.bench import Table
-from labfric.tts import fit_moduli, moduli_isotherms
-from labfric.viscoelastic import PronySeries, arrhenius_log10_bT, wlf_log10_aT
+from labfric.models.tts import fit_moduli, moduli_isotherms
+from labfric.models.viscoelastic import PronySeries, arrhenius_log10_bT, wlf_log10_aT
 
 TRUTH = {"compound": "H-CB40", "C1": 5.61, "C2": 80.42, "Tref_C": 20.0,
          "Ea_storage_J_mol": 3.92e3, "Ea_loss_J_mol": 6.86e3, "noise": 0.01}

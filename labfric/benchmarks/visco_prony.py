@@ -1,4 +1,4 @@
-"""Benchmark: Prony series fits and interconversion (``labfric.prony_fit``).
+"""Benchmark: Prony series fits and interconversion (``labfric.models.prony_fit``).
 
 Truth: the thesis' Table 18 series (G0 = 2 C10 / g_inf, C10 of Table 10), evaluated exactly over
 15 decades, 10 points per decade: G'(f), G''(f) for f = 1e-7 .. 1e8 Hz, and G(t) for
@@ -15,8 +15,8 @@ import math
 import numpy as np
 
 from labfric.bench import Table, timed
-from labfric.prony_fit import ModulusData, evaluate, fit_prony
-from labfric.viscoelastic import PronySeries
+from labfric.models.prony_fit import ModulusData, evaluate, fit_prony
+from labfric.models.viscoelastic import PronySeries
 
 FREQUENCY_HZ = np.logspace(-7, 8, 151)
 TIME_S = np.logspace(-9, 6, 151)

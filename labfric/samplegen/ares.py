@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from labfric.viscoelastic import PronySeries, arrhenius_log10_bT, wlf_log10_aT
+from labfric.models.viscoelastic import PronySeries, arrhenius_log10_bT, wlf_log10_aT
 
 COMPOUND = "H-CB40"
 WLF = {"C1": 4.87, "C2": 70.25, "Tref_C": 20.0}

@@ -7,7 +7,7 @@ The truth: the angles come from the OWRK forward model (physics.md section 6, th
 for the solid ``SOLID`` (a rubber with gamma^d = 28.0, gamma^p = 2.5 mN/m) and the test liquids
 ``LIQUIDS`` (literature values as commonly tabulated, after Ström, Fredriksson and Stenius,
 J. Colloid Interface Sci. 119 (1987) 352: water 72.8 = 21.8 d + 51.0 p, diiodomethane 50.8 =
-50.8 d + 0 p, ethylene glycol 47.7 = 26.4 d + 21.3 p (the same values as labfric.liquids); the split printed in the thesis' Table 14
+50.8 d + 0 p, ethylene glycol 47.7 = 26.4 d + 21.3 p (the same values as labfric.models.liquids); the split printed in the thesis' Table 14
 differs, see tables/README). ``true_theta_deg(liquid)`` gives the model angle.
 
 Drop-to-drop scatter: drop k of every liquid sits ``DROP_OFFSETS_DEG[k]`` away from the model angle

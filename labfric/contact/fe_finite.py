@@ -1,6 +1,6 @@
 """Finite-strain time-domain FE solver of viscoelastic hysteresis friction (issue 6, method 2, large strain).
 
-The same problem as ``labfric.contact_fe`` (read its docstring first: block of height H bonded to a
+The same problem as ``labfric.contact.fe`` (read its docstring first: block of height H bonded to a
 rigid back at y = H, periodic in x or of finite length with free ends, pressed with the nominal
 pressure p0 onto the rigid substrate z(x), relaxed, then slid at speed v; frictionless; the rubber's
 frame, the substrate under the material point at current x being z(x + v t)), but at finite strain
@@ -70,7 +70,7 @@ phi / sqrt(1 + z'^2), so both have the same sign and zero set, and the constrain
 lambda_j grad phi_j = lambda_j (-z'(xi), 1) is along the substrate normal (frictionless);
 lambda_j >= 0 is its vertical component. The tangential force on the substrate is sum lambda_j
 z'(xi_j) (its substrate-parallel resultant projected on x; with the normal loads sum lambda_j =
-F_N), mu = its period mean / F_N, as in contact_fe. Solution: semi-smooth Newton on the
+F_N), mu = its period mean / F_N, as in contact.fe. Solution: semi-smooth Newton on the
 Lagrangian Pi - F_N d - lambda . phi (primal-dual active set A = {lambda_j - c phi_j > 0}, c = the
 algorithmic shear modulus); per iteration one sparse LU (SuperLU, minimum degree on A^T + A in
 symmetric mode, partial pivoting as the fallback) of the symmetric saddle-point matrix
@@ -118,7 +118,7 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy import sparse
 
-from labfric.contact_fe import (FEResolution, FESliding, PeriodRecord, _coarsening_mesh, contact_face,
+from labfric.contact.fe import (FEResolution, FESliding, PeriodRecord, _coarsening_mesh, contact_face,
                                 dissipation_by_depth, prony_for_time_domain, reduce_dofs, taylor_hood_bases)
 
 __all__ = ["Yeoh", "yeoh_plane_strain", "FiniteMesh", "build_finite_mesh", "ProblemState", "SimoArms",
@@ -246,7 +246,7 @@ def arm_mean_coefficients(dt: float, tau: np.ndarray) -> tuple[np.ndarray, np.nd
 @dataclass
 class FiniteMesh:
     """Element-level data of the P2/P1 block for the nonlinear assembly (reduced unknowns: free
-    displacement dofs, then pressure dofs, as in contact_fe.BlockMesh)."""
+    displacement dofs, then pressure dofs, as in contact.fe.BlockMesh)."""
 
     length_m: float
     height_m: float
@@ -294,7 +294,7 @@ class FiniteMesh:
 def build_finite_mesh(length: float, height: float, elements_x: int, periodic: bool, growth: float = 1.25,
                       first_aspect: float = 1.0, coarsen: float = 1.5, min_columns: int = 4,
                       fixed: Callable[[np.ndarray, np.ndarray, np.ndarray], np.ndarray] | None = None) -> FiniteMesh:
-    """The mesh of ``contact_fe.build_block_mesh`` (same rows, columns and P2/P1 elements, 3-point
+    """The mesh of ``contact.fe.build_block_mesh`` (same rows, columns and P2/P1 elements, 3-point
     quadrature) with element-level operators. ``fixed(x, y, component) -> bool mask`` selects the
     prescribed displacement dofs (default: the bonded top y = height); their values are given to
     the solver (zero for the block)."""
@@ -812,7 +812,7 @@ def _points_contact_fraction(x: np.ndarray, p: np.ndarray, length: float, period
     """Contact length in the current x over the undeformed length L from the contact points'
     current positions x (sorted) and pressures p: each run's ends are placed between its last
     loaded and the first free point by the square-root edge law of a smooth contact edge (as
-    contact_spectral.contact_fraction, with the current spacings); a single loaded point counts
+    contact.spectral.contact_fraction, with the current spacings); a single loaded point counts
     its tributary length; on a finite block a run reaching the block's end ends there."""
     n = p.size
     on = p > 0.0
@@ -883,7 +883,7 @@ def solve_fe_finite_sliding(profile, block, pressure_Pa: float, speed_m_s: float
                             steady_tol: float = 1e-3, relax_means: bool = True,
                             mesh: FiniteMesh | None = None, contact_points: str = "nodes") -> FESliding:
     """The sliding contact at one speed, finite strain (module docstring); arguments as
-    ``contact_fe.solve_fe_sliding`` plus ``yeoh``: the relaxed Yeoh energy (``Yeoh``, Pa; None =
+    ``contact.fe.solve_fe_sliding`` plus ``yeoh``: the relaxed Yeoh energy (``Yeoh``, Pa; None =
     neo-Hooke with the block's relaxed shear modulus G0 g_inf). The Prony series of
     ``block.material`` supplies g_i, tau_i and g_inf (its G0 is not used: the instantaneous energy is
     W / g_inf, so G0 = 2 C10 / g_inf, the thesis' convention)."""

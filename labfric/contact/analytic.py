@@ -3,7 +3,7 @@
 Reference solution for verifying the spectral hysteresis solver (issue 6). S. C. Hunter, "The
 rolling contact of a rigid cylinder with a viscoelastic half space", J. Appl. Mech. 28 (1961)
 611-617, solved this plane-strain problem semi-analytically. Two independent solutions are
-implemented here, neither uses Fourier series, periodic images or ``labfric.contact_spectral``:
+implemented here, neither uses Fourier series, periodic images or ``labfric.contact.spectral``:
 
 * ``hunter_solution``: a semi-analytical solution in Hunter's manner (derived below, not
   transcribed from the paper, which was not at hand): the moving-load equation reduces on the

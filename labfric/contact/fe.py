@@ -8,7 +8,7 @@ rigid back and pressed with the nominal pressure p0 onto a rigid substrate z(x);
 it has relaxed, then the substrate slides at constant speed v (thesis sections 2.9.2, 2.9.4, 4.3;
 physics.md sections 1, 4, 5). The contact is frictionless, so all resistance is viscoelastic loss.
 The block is either periodic in x (one substrate period long: the infinitely long block of the
-spectral method, ``labfric.contact_spectral``) or of finite length B with free side faces (the
+spectral method, ``labfric.contact.spectral``) or of finite length B with free side faces (the
 thesis' leading / middle / trailing edges, Figures 137-143).
 
 Frame and sign convention (the same as the spectral method's)
@@ -79,7 +79,7 @@ from typing import Sequence
 import numpy as np
 from scipy import sparse
 
-from labfric.contact_cg import constrained_cg as shared_constrained_cg
+from labfric.contact.cg import constrained_cg as shared_constrained_cg
 
 __all__ = ["FEResolution", "FESliding", "FECurve", "PeriodRecord", "prony_for_time_domain", "BlockMesh",
            "build_block_mesh", "contact_face", "taylor_hood_bases", "reduce_dofs", "solve_fe_sliding", "solve_fe_curve", "constrained_cg", "arm_dissipation_coefficients",
@@ -92,7 +92,7 @@ __all__ = ["FEResolution", "FESliding", "FECurve", "PeriodRecord", "prony_for_ti
 
 def prony_for_time_domain(material) -> tuple[float, np.ndarray, np.ndarray, float]:
     """(G0 in Pa, g_i, tau_i in s, g_inf) of a ``PronySeries`` or of a
-    ``contact_spectral.ShiftedModulus`` around one: the horizontal shift G_T(w) = G_ref(a_T w)
+    ``contact.spectral.ShiftedModulus`` around one: the horizontal shift G_T(w) = G_ref(a_T w)
     is tau_i -> a_T tau_i; a vertical shift b_T is a scaling 1/b_T of G0 and is representable only
     when b_T is the same for storage and loss (ValueError otherwise)."""
     log10_aT, scale = 0.0, 1.0
@@ -512,7 +512,7 @@ def solve_fe_sliding(profile, block, pressure_Pa: float, speed_m_s: float,
                      relax_means: bool = True, mesh: BlockMesh | None = None) -> FESliding:
     """The sliding contact at one speed by time stepping (see the module docstring).
 
-    ``profile``: a ``labfric.substrates.Profile``; ``block``: a ``contact_spectral.ViscoelasticBlock``
+    ``profile``: a ``labfric.contact.substrates.Profile``; ``block``: a ``contact.spectral.ViscoelasticBlock``
     (material, poisson, height_m; the height must be finite); ``block_length_m`` None = a periodic
     block one substrate period long, otherwise a block of that length with free ends.
     ``steady_tol``: stop when mu and the dissipation of a period change by less than this (relative).
@@ -743,7 +743,7 @@ def _area_fraction(pressure: np.ndarray, mesh: BlockMesh, length: float) -> floa
     periodic block the spectral module's sub-cell estimate (square-root edge law); on a finite
     block the tributary lengths of the loaded nodes."""
     if mesh.periodic:
-        from labfric.contact_spectral import contact_fraction
+        from labfric.contact.spectral import contact_fraction
 
         return contact_fraction(pressure, length)
     return float(mesh.contact_w[pressure > 0.0].sum()) / length
@@ -770,7 +770,7 @@ class FECurve:
 def _one(args) -> FESliding:
     profile, block, pressure, speed, resolution, length, max_periods, steady_tol, yeoh = args
     if yeoh is not None:
-        from labfric.contact_fe_finite import solve_fe_finite_sliding
+        from labfric.contact.fe_finite import solve_fe_finite_sliding
 
         return solve_fe_finite_sliding(profile, block, pressure, speed, resolution, length, yeoh=yeoh,
                                        max_periods=max_periods, steady_tol=steady_tol)
@@ -785,7 +785,7 @@ def solve_fe_curve(profile, block, pressure_Pa: float, speeds: Sequence[float],
     """mu(v) at ``resolution`` and at half of it (half the elements per period and half the
     steps; or at ``coarse_resolution``), the error estimate being their relative difference (for a
     second-order scheme about three times the error of the finer rung: conservative). ``yeoh``
-    (a ``contact_fe_finite.Yeoh``): the finite-strain solver instead of the small-strain one."""
+    (a ``contact.fe_finite.Yeoh``): the finite-strain solver instead of the small-strain one."""
     t0 = time.perf_counter()
     speeds = [float(v) for v in speeds]
     coarse_res = coarse_resolution or FEResolution(max(4, resolution.elements_per_period // 2),

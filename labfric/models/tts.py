@@ -61,7 +61,7 @@ from typing import Callable
 
 import numpy as np
 
-from labfric.viscoelastic import R_GAS, wlf_rereference
+from labfric.models.viscoelastic import R_GAS, wlf_rereference
 
 LN10 = math.log(10.0)
 KELVIN = 273.15

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from labfric.viscoelastic import PronySeries, expit
+from labfric.models.viscoelastic import PronySeries, expit
 
 
 KINDS = ("storage", "loss", "relaxation")

@@ -93,7 +93,7 @@ from typing import Any, Sequence
 import numpy as np
 from scipy import fft as _fft
 
-from labfric.contact_cg import constrained_cg
+from labfric.contact.cg import constrained_cg
 
 __all__ = ["ViscoelasticBlock", "ShiftedModulus", "SteadyContact", "HysteresisCurve",
            "solve_steady_contact", "solve_curve", "mu_from_energy", "layer_factor",
@@ -150,7 +150,7 @@ def layer_factor(s, nu) -> np.ndarray:
 @dataclass(frozen=True)
 class ViscoelasticBlock:
     """The rubber block: ``material`` has ``complex(omega) -> G*`` in Pa (omega in rad/s >= 0;
-    a ``labfric.viscoelastic.PronySeries`` or ``ShiftedModulus``), ``poisson`` (0.5 = incompressible),
+    a ``labfric.models.viscoelastic.PronySeries`` or ``ShiftedModulus``), ``poisson`` (0.5 = incompressible),
     ``height_m`` (None = half-space), ``bulk``: 'elastic' (K fixed from ``poisson`` at the relaxed
     modulus, the default) or 'constant_poisson' (nu the same at every frequency)."""
 
@@ -313,7 +313,7 @@ def solve_steady_contact(profile, block: ViscoelasticBlock, pressure_Pa: float, 
                          n: int, tol: float = 1e-6, max_outer: int = 500,
                          p_start: np.ndarray | None = None) -> SteadyContact:
     """The steady periodic sliding contact at one speed on ``n`` grid points (see the module
-    docstring). ``profile`` is a ``labfric.substrates.Profile``; ``tol`` bounds the remaining
+    docstring). ``profile`` is a ``labfric.contact.substrates.Profile``; ``tol`` bounds the remaining
     iteration error of the pressure in the W-norm, relative to its fluctuation."""
     t0 = time.perf_counter()
     if not pressure_Pa > 0.0:
