@@ -123,7 +123,7 @@ def _liquid_cases(inputs: Inputs, params: dict) -> list[dict]:
     table = liquid_db.read_liquid_table(params["liquid_table"]) if params.get("liquid_table") else None
     cases = []
     if params.get("spreading_coefficient") is not None:
-        from labfric.plugins.spreading import parse_names
+        from labfric.models.liquids import parse_names
 
         lubricants = parse_names(lookup(inputs.scene or {}, "conditions.lubricant"))
         name = params.get("liquid") or (lubricants[0] if lubricants else "liquid")

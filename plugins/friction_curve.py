@@ -88,7 +88,7 @@ def plateaus_of_run(m, params: dict, warnings: list[str]) -> tuple[list[dict], l
     fn = d["normal_force_N"].to_numpy(dtype=float)
     ff = d["friction_force_N"].to_numpy(dtype=float)
     if params["speed_from"] == "position":
-        from labfric.instruments.tribometer import velocity_from_position
+        from labfric.models.signals import velocity_from_position
 
         v = velocity_from_position(t, x, params["smoothing_window"])
         source = f"derivative of position ({params['smoothing_window']} samples)"

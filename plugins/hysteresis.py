@@ -66,7 +66,6 @@ state).
 from __future__ import annotations
 
 import json
-import math
 import time
 from pathlib import Path
 
@@ -181,7 +180,7 @@ def _yeoh(inputs, params, material_info: dict, series, notes: list) -> tuple[obj
 
 def _material(inputs, params) -> tuple[object, dict]:
     """(PronySeries, description) from the parameter, the prony result or the scene."""
-    from labfric.models.viscoelastic import PronySeries
+    from labfric.models.materials import prony_from_result, table18_series
 
     spec = params.get("material")
     if spec:
@@ -206,112 +205,27 @@ def _material(inputs, params) -> tuple[object, dict]:
                 data = found[0]
             if not isinstance(data, dict):
                 raise InputError("not a prony result (expected a JSON object)", path)
-            return _prony_from_data(data, str(path)), {"source": f"prony result {path}",
+            return prony_from_result(data, str(path)), {"source": f"prony result {path}",
                                                      "reference_temperature_C": data.get("reference_temperature_C")}
         try:
-            series = PronySeries.from_table18(name)
+            series = table18_series(name)
         except KeyError as exc:
             raise InputError(f"material {spec!r}: {exc.args[0]}; or give a prony result JSON") from None
         return series, {"source": f"thesis Table 18 ({name}), G0 = 2 C10 / g_inf", "table18": name}
     if "prony" in inputs.results:
         data = inputs.results["prony"].data
-        return _prony_from_data(data, "prony result"), {"source": "prony result",
+        return prony_from_result(data, "prony result"), {"source": "prony result",
                                                         "reference_temperature_C": data.get("reference_temperature_C")}
     scene_material = (inputs.scene or {}).get("material") or {}
     name = scene_material.get("prony") or scene_material.get("name")
     if name:
         try:
-            return PronySeries.from_table18(str(name)), {
+            return table18_series(str(name)), {
                 "source": f"thesis Table 18 ({name}) from the scene's material name", "table18": str(name)}
         except KeyError:
             pass
     raise InputError("hysteresis needs a material: a prony result (scene step 'prony'), "
                      "material=table18:H-CB40 or material=PATH/TO/prony.json")
-
-
-def _prony_from_data(data: dict, where: str):
-    from labfric.models.viscoelastic import PronySeries
-
-    try:
-        series = PronySeries.from_dict(data)
-    except (KeyError, TypeError, ValueError) as exc:
-        raise InputError(f"{where}: expected a prony result with G0_Pa, g_inf and terms [{{g, tau_s}}] "
-                         f"({type(exc).__name__}: {exc})") from None
-    if not series.G0 > 0.0 or min(series.g, default=0.0) < 0.0 or series.g_inf < 0.0:
-        raise InputError(f"{where}: the Prony series must have G0 > 0 and non-negative g_i, g_inf")
-    return series
-
-
-def _temperature_shift(series, description: dict, inputs, params, notes: list[str]):
-    """(material for the solver, shift description)."""
-    from labfric.contact.spectral import ShiftedModulus
-    from labfric.models.viscoelastic import R_GAS, wlf_log10_aT, wlf_rereference
-
-    T = params.get("temperature")
-    mastering = inputs.results.get("mastering")
-    if mastering is not None:
-        m = mastering.data
-        try:
-            C1, C2 = float(m["wlf"]["C1"]), float(m["wlf"]["C2"])
-            T_master = float(m["reference_temperature_C"])
-        except (KeyError, TypeError, ValueError):
-            raise InputError("mastering result: expected wlf {C1, C2} and reference_temperature_C") from None
-        T_ref = description.get("reference_temperature_C")
-        T_ref = T_master if T_ref is None else float(T_ref)
-        if T_ref != T_master:
-            C1, C2 = wlf_rereference(C1, C2, T_master, T_ref)
-        source = "mastering result (WLF"
-        energies = m.get("activation_energy_kJ_mol") or {}
-    elif "table18" in description:
-        from labfric.data import read_table
-
-        table = read_table("wlf_table8.csv")
-        row = table[table["compound"] == description["table18"]]
-        if row.empty:
-            if T is not None:
-                notes.append(f"temperature {T} degC not applied: no WLF constants for {description['table18']}; "
-                             "the Prony series is used at its own reference temperature")
-            return series, {"temperature_C": None, "reference_temperature_C": None, "log10_aT": 0.0,
-                            "source": "none (series at its own reference temperature)"}
-        C1, C2, T_ref = (float(row[c].iloc[0]) for c in ("C1", "C2_degC", "Tref_degC"))
-        source = "thesis Table 8 (WLF"
-        energies = {}
-    else:
-        if T is not None:
-            notes.append(f"temperature {T} degC not applied: no WLF shift available (give a mastering result); "
-                         "the Prony series is used at its own reference temperature")
-        return series, {"temperature_C": None, "reference_temperature_C": description.get("reference_temperature_C"),
-                        "log10_aT": 0.0, "source": "none (series at its own reference temperature)"}
-    if T is None:
-        T = T_ref
-    if C2 + (T - T_ref) <= 0.0:
-        raise InputError(f"temperature {T} degC is below the WLF singularity T_ref - C2 = {T_ref - C2:.1f} degC")
-    log10_aT = float(wlf_log10_aT(T, C1, C2, T_ref)) + 0.0  # no -0.0 in the result
-    Tk, Trk = T + 273.15, T_ref + 273.15
-
-    def bT(key):
-        Ea = energies.get(key)
-        return 1.0 if Ea in (None, 0.0) else math.exp(float(Ea) * 1e3 / R_GAS * (1.0 / Trk - 1.0 / Tk))
-
-    bT_storage, bT_loss = bT("storage"), bT("loss")
-    vertical = bT_storage != 1.0 or bT_loss != 1.0
-    shift = {"temperature_C": float(T), "reference_temperature_C": float(T_ref), "log10_aT": log10_aT,
-             "bT_storage": bT_storage, "bT_loss": bT_loss, "wlf": {"C1": C1, "C2": C2},
-             "source": source + (" + Arrhenius vertical shifts)" if vertical else ", horizontal only)")}
-    if log10_aT == 0.0 and not vertical:
-        return series, shift
-    return ShiftedModulus(series, log10_aT, bT_storage, bT_loss), shift
-
-
-def _check_modulus(material, terms, speeds, notes: list[str]) -> None:
-    """A rubber's shear modulus stays below a few GPa even when glassy; a Prony series that goes
-    far beyond it at the excitation frequencies f = v/lambda is not a rubber (e.g. Table 18's
-    L-CB40, whose g_inf of 1e-9 makes G0 = 2 C10/g_inf about 1e15 Pa)."""
-    omega = np.array([2.0 * math.pi * v / t.period_m for t in terms for v in speeds])
-    G = np.abs(np.asarray(material.complex(omega)))
-    if G.max() > 1e10:
-        notes.append(f"the material's |G*| reaches {G.max():.3g} Pa at the excitation frequencies f = v/lambda, "
-                     "far above any rubber's glassy modulus (a few GPa): check G0 and g_inf of the Prony series")
 
 
 def _substrate_terms(inputs, params):
@@ -349,67 +263,26 @@ def _substrate_terms(inputs, params):
     return parse_substrate_terms(str(spec), base_dir=base), str(spec)
 
 
-def _indentation_keys(states) -> dict:
-    """The indentation lists of the result, the same for the spectral and the FE states."""
-    return {"indentation_m": [s.indentation_mean_m for s in states],
-            "indentation_cycle_amplitude_m": [s.indentation_amplitude_m for s in states],
-            "indentation_cavity_centre_m": [s.indentation_cavity_m for s in states],
-            "indentation_max_m": [s.indentation_max_m for s in states]}
-
-
-def choose_method(params, terms) -> tuple[str, str]:
-    """(method, reason); InputError when the requested method cannot handle the problem. ``auto``
-    takes the spectral method when its assumptions hold (a periodic substrate, an infinitely long
-    block) and the time-domain FE method otherwise."""
-    method = params.get("method") or "auto"
-    failures = []
-    length = params.get("block_length")
-    if length is not None:
-        failures.append(f"the block has a finite length (block_length={length:g} m): its leading and trailing "
-                        "edges (thesis 4.3.4) break the periodicity the spectral method relies on")
-    aperiodic = [t.describe() for t in terms if not getattr(t, "periodic", True)]
-    if aperiodic:
-        failures.append(f"the substrate is not periodic ({', '.join(aperiodic)})")
-    if params.get("finite_strain"):
-        if method == "spectral":
-            raise InputError("finite_strain=true needs method=fe (or auto): the spectral method is linear, small strain")
-        return "fe", ("fe: finite strain requested; time-domain finite elements at large strain (total Lagrangian "
-                      "P2/P1 mixed u-p, Yeoh relaxed energy with Prony internal variables on its isochoric stress, "
-                      "frictionless node-to-surface contact by a semi-smooth Newton method)")
-    if method == "fe":
-        return "fe", ("fe: requested; time-domain finite elements (P2/P1 mixed u-p, Prony internal variables, "
-                      "frictionless contact by an active-set constrained conjugate gradient)")
-    if failures:
-        if method == "spectral":
-            raise InputError(f"method=spectral does not apply: {'; '.join(failures)}; use method=fe "
-                             "(the time-domain FE method) or method=auto")
-        return "fe", ("fe: the spectral method's assumptions do not hold - " + "; ".join(failures)
-                      + "; the time-domain FE method handles a finite block and any substrate")
-    measured = any(not t.exactly_periodic for t in terms)
-    reason = ("spectral: its assumptions hold - "
-              + ("a measured profile made periodic (end-point line removed)" if measured else "a periodic substrate")
-              + ", an infinitely long block (no block_length), linear viscoelasticity (a Prony series)")
-    if method == "spectral":
-        reason = "spectral: requested; " + reason.split(" - ", 1)[1]
-    return "spectral", reason
-
-
-# ---------------------------------------------------------------------------------------------
-# the analysis
-# ---------------------------------------------------------------------------------------------
-
 def run_hysteresis(inputs, params) -> Result:
-    from labfric.contact.spectral import ViscoelasticBlock, solve_curve
-    from labfric.contact.substrates import SumProfile
+    """Parameters and scene inputs in, one call into the solver (``labfric.contact``), the result
+    with its tables out."""
+    from labfric.contact import HysteresisProblem, choose_method, solve_hysteresis
+    from labfric.models.materials import temperature_shift
 
     t0 = time.perf_counter()
     notes: list[str] = []
     terms, substrate_text = _substrate_terms(inputs, params)
     interpolation = params.get("interpolation") or "auto"
     terms = [t.reinterpolated(interpolation) if hasattr(t, "reinterpolated") else t for t in terms]
-    method, reason = choose_method(params, terms)
+    method, reason = choose_method(params.get("method"), terms, params.get("block_length"),
+                                   bool(params.get("finite_strain")))
     series, material_info = _material(inputs, params)
-    material, shift = _temperature_shift(series, material_info, inputs, params, notes)
+    mastering = inputs.results.get("mastering")
+    material, shift = temperature_shift(series, params.get("temperature"),
+                                        mastering=None if mastering is None else mastering.data,
+                                        table18=material_info.get("table18"),
+                                        reference_temperature_C=material_info.get("reference_temperature_C"),
+                                        notes=notes)
     if shift["source"].startswith("none"):
         notes.append("the Prony series is taken at its own reference temperature")
     yeoh = yeoh_info = None
@@ -418,363 +291,21 @@ def run_hysteresis(inputs, params) -> Result:
     elif "hyperelastic" in inputs.results:
         notes.append("the hyperelastic result is not used: the small-strain methods are linear; the long-term "
                      "modulus comes from the Prony series (finite_strain=true uses it)")
-
-    pressure = params.get("pressure")
-    speeds = params.get("speeds") or []
-    poisson = params.get("poisson")
-    height = params.get("block_height")
-    tolerance = params.get("tolerance")
-    workers = params.get("workers") or 1
-    if pressure is None or not pressure > 0.0:
-        raise InputError(f"pressure must be > 0 Pa, got {pressure}")
-    if not speeds or any(not (v >= 0.0 and math.isfinite(v)) for v in speeds):
-        raise InputError(f"speeds must be non-negative m/s values (0 = static), got {speeds}")
-    if method == "fe" and any(v == 0.0 for v in speeds):
-        raise InputError("method=fe needs positive speeds; a static indentation curve: static=true")
-    depth_points = params.get("depth_points") or 50
-    if not 3 <= depth_points <= 2000:
-        raise InputError(f"depth_points must be in [3, 2000], got {depth_points}")
-    static_pressures = params.get("pressures")
-    if static_pressures is not None and (not static_pressures or any(not (p > 0.0 and math.isfinite(p))
-                                                                      for p in static_pressures)):
-        raise InputError(f"pressures must be positive Pa values, got {static_pressures}")
-    if poisson is None or not (-1.0 < poisson <= 0.5):
-        raise InputError(f"poisson must be in (-1, 0.5], got {poisson}")
-    if height is not None and not height > 0.0:
-        raise InputError(f"block_height must be > 0 m, got {height}")
-    if height is not None and math.isinf(height):
-        height = None  # an infinitely high block is a half-space
-    if tolerance is None or not (0.0 < tolerance < 1.0):
-        raise InputError(f"tolerance must be in (0, 1), got {tolerance}")
-    resolution = params.get("resolution")
-    if resolution is not None and resolution < 16:
-        raise InputError(f"resolution must be at least 16 points, got {resolution}")
-
-    block = ViscoelasticBlock(material, poisson=poisson, height_m=height)
-    _check_modulus(material, terms, speeds, notes)
-    mode = params.get("scales") or "combined"
-    if method == "fe":
-        return _run_fe(params, terms, substrate_text, method, reason, series, material_info, shift, block,
-                       pressure, speeds, tolerance, workers, notes, t0, yeoh, yeoh_info)
-    for t in terms:
-        notes.extend(t.notes)
-    if mode == "separate" and len(terms) > 1:
-        groups = terms
-        notes.append("scales computed separately at the nominal pressure and mu summed (thesis 4.3.2); "
-                     "contact area = product of the scales' fractions, indentation from the largest scale")
-    else:
-        groups = [terms[0] if len(terms) == 1 else SumProfile(tuple(terms))]
-    curves = [solve_curve(g, block, pressure, speeds, tolerance=tolerance, resolution=resolution, workers=workers)
-              for g in groups]
-    largest = int(np.argmax([g.period_m for g in groups]))
-    main = curves[largest]
-
-    n_speeds = len(speeds)
-    mu = [sum(c.states[i].mu for c in curves) for i in range(n_speeds)]
-    mu_energy = [sum(c.states[i].mu_energy for c in curves) for i in range(n_speeds)]
-    area = [float(np.prod([c.states[i].contact_fraction for c in curves])) for i in range(n_speeds)]
-    err_per_speed = [sum(c.error_estimate[i] * abs(c.states[i].mu) for c in curves) / max(abs(mu[i]), 1e-300)
-                     for i in range(n_speeds)]
-    area_err = [max(c.area_error_estimate[i] for c in curves) for i in range(n_speeds)]
-    balance = [abs(a - b) / max(abs(a), 1e-300) for a, b in zip(mu, mu_energy)]
-    converged = all(c.converged for c in curves)
-    if not converged:
-        notes.append(f"the resolution ladder stopped before reaching the tolerance {tolerance:g} "
-                     f"(error estimates: mu {max(err_per_speed):.2g}, contact area {max(area_err):.2g})")
-    stuck = [v for c in curves for v, s in zip(speeds, c.states) if not s.iteration_converged]
-    if stuck:
-        notes.append(f"the contact iteration stopped at its iteration limit for v = "
-                     f"{', '.join(f'{v:g}' for v in sorted(set(stuck)))} m/s")
-    # On a rough profile some spots always just touch (a patch of one or two grid points); what
-    # makes the result unreliable is load on unresolved patches.
-    unresolved = max(s.unresolved_load_fraction for c in curves for s in c.states)
-    if unresolved > 0.02:
-        narrowest = min(s.narrowest_contact_nodes for c in curves for s in c.states)
-        notes.append(f"{100 * unresolved:.0f} % of the load sits on contact patches narrower than 5 grid points "
-                     f"(the narrowest: {narrowest}): the contact is not resolved and mu, contact area and "
-                     "pressure are unreliable (raise resolution, or check the material)")
-    if max(area_err) > tolerance:
-        notes.append(f"the contact-area fraction is less accurate than mu: estimated relative error "
-                     f"{max(area_err):.2g} at {curves[0].resolution} points (raise resolution for more)")
-    slopes_in_contact = [float(np.abs(g.sample(c.resolution)[2][c.states[i].pressure_Pa > 0]).max(initial=0.0))
-                         for g, c in zip(groups, curves) for i in range(n_speeds)]
-    if max(slopes_in_contact) > 0.5:
-        notes.append(f"slopes up to {max(slopes_in_contact):.2f} in the contact: beyond the small-slope "
-                     "(small-strain) assumption of the linear method; the FE method would be more accurate")
-
-    states = main.states
-    data = {
-        "speeds_m_s": [float(v) for v in speeds],
-        "mu_hys": mu,
-        "contact_area_fraction": area,
-        **_indentation_keys(states),
-        "mu_hys_energy": mu_energy,
-        "energy_balance_error": max(balance),
-        "method": method,
-        "method_reason": reason,
-        "wall_time_s": 0.0,
-        "resolution": main.resolution if len(curves) == 1 else [c.resolution for c in curves],
-        "error_estimate": max(err_per_speed),
-        "error_estimate_per_speed": err_per_speed,
-        "error_estimate_method": "max(|mu_N - mu_N/2|, |mu_N/2 - mu_N/4|) / |mu_N|, N surface points per period",
-        "contact_area_error_estimate": max(area_err),
-        "tolerance": tolerance,
-        "converged": converged,
-        "resolution_ladder": [c.ladder for c in curves] if len(curves) > 1 else main.ladder,
-        "pressure_Pa": float(pressure),
-        "poisson": float(poisson),
-        "block_height_m": None if height is None else float(height),
-        "block_length_m": None,
-        "substrate": substrate_text,
-        "substrate_scales": [g.describe() for g in groups],
-        "period_m": [float(g.period_m) for g in groups] if len(groups) > 1 else float(groups[0].period_m),
-        "scales": mode,
-        "material": {**{k: v for k, v in material_info.items() if k != "reference_temperature_C"},
-                     "G0_Pa": series.G0, "g_inf": series.g_inf, "n_terms": len(series.g),
-                     "G_relaxed_Pa": float(block.relaxed_shear_modulus)},
-        "temperature": shift,
-        "solver": {"contraction": [s.contraction for s in states],
-                   "outer_iterations": [s.outer_iterations for s in states],
-                   "inner_iterations": [s.inner_iterations for s in states],
-                   "complementarity_residual": max(s.complementarity for c in curves for s in c.states),
-                   "full_contact": [s.full_contact for s in states]},
-        "pressure_profiles": _profiles(states, PROFILE_POINTS_IN_RESULT),
-        "notes": notes,
-    }
-    if len(curves) > 1:
-        data["mu_hys_per_scale"] = [{"scale": g.describe(), "mu_hys": c.mu} for g, c in zip(groups, curves)]
-    data["dissipation_profile"] = _spectral_dissipation_profiles(groups, curves, block, speeds, params)
-    data["dissipation_profile_method"] = (
-        "spectral: q(y) = sum_n 2 omega_n Im(s_n : conj e_n), the x-mean loss of each surface harmonic's "
-        "plane-strain field (Airy stress function, bonded back), summed over the scales; fit: least squares "
-        "on ln q against y over the depths where q >= 1e-4 max q")
-    if params.get("static"):
-        data["static_indentation"] = _static_curve(groups, curves, block, params, pressure)
-    tables = _tables(data, states)
+    problem = HysteresisProblem(
+        material=material, series=series, terms=terms, pressure_Pa=params.get("pressure"),
+        speeds_m_s=params.get("speeds") or [], method=method, method_reason=reason,
+        poisson=params.get("poisson"), block_height_m=params.get("block_height"),
+        block_length_m=params.get("block_length"), tolerance=params.get("tolerance"),
+        resolution=params.get("resolution"), workers=params.get("workers") or 1,
+        scales=params.get("scales") or "combined", static=bool(params.get("static")),
+        static_pressures_Pa=params.get("pressures"), depth_points=params.get("depth_points") or 50,
+        yeoh=yeoh, substrate=substrate_text, material_info=material_info, temperature=shift,
+        hyperelastic_info=yeoh_info, notes=notes)
+    solution = solve_hysteresis(problem)
+    data = solution.data
+    tables = _tables(data, solution.states)
     data["wall_time_s"] = time.perf_counter() - t0
-    return Result(data=data, tables=tables, warnings=[n for n in notes if "not applied" in n or "ladder" in n
-                                                      or "small-slope" in n or "less accurate" in n
-                                                      or "iteration limit" in n or "not resolved" in n
-                                                      or "glassy modulus" in n])
-
-
-def _run_fe(params, terms, substrate_text, method, reason, series, material_info, shift, block, pressure,
-            speeds, tolerance, workers, notes, t0, yeoh=None, yeoh_info=None) -> Result:
-    """The time-domain FE method (``labfric.contact.fe``, or ``labfric.contact.fe_finite`` with a
-    ``yeoh`` model): every speed at the resolution (``resolution`` = P2 elements per substrate
-    period, 4 time steps per element width so that the substrate moves half a node spacing per
-    step) and at half of it for the error estimate. The finite-strain contact Newton needs about
-    32 elements per period on a steep profile (the multi-indenter), so its coarse rung is never
-    below 32 unless the fine one is (48 elements: 32; its estimate is then conservative)."""
-    from labfric.contact.fe import FEResolution, solve_fe_curve
-    from labfric.contact.substrates import SumProfile
-
-    if block.height_m is None:
-        raise InputError("method=fe needs a finite block_height (m)")
-    length = params.get("block_length")
-    if length is not None and not length > 0.0:
-        raise InputError(f"block_length must be > 0 m, got {length}")
-    try:
-        from labfric.contact.fe import prony_for_time_domain
-
-        prony_for_time_domain(block.material)
-    except ValueError as exc:
-        raise InputError(f"method=fe: {exc}") from None
-    profile = terms[0] if len(terms) == 1 else SumProfile(tuple(terms))
-    if params.get("scales") == "separate" and len(terms) > 1:
-        notes.append("scales=separate is not used by method=fe: the scales are combined in one profile")
-    for t in terms:
-        notes.extend(t.notes)
-    elements = int(params.get("resolution") or (48 if yeoh is not None else 64))
-    if elements < 8:
-        raise InputError(f"resolution (FE elements per period) must be at least 8, got {elements}")
-    resolution = FEResolution(elements, 4 * elements)
-    coarse = None
-    if yeoh is not None:
-        coarse_elements = max(elements // 2, min(32, elements - 8))
-        coarse = FEResolution(coarse_elements, 4 * coarse_elements, 1.0 + 2.0 * (resolution.growth - 1.0))
-    if profile.period_m / profile.smallest_wavelength_m * 8 > elements:
-        notes.append(f"{elements} elements per period resolve the finest scale "
-                     f"({profile.smallest_wavelength_m:g} m) with fewer than 8 elements: raise resolution")
-    try:
-        curve = solve_fe_curve(profile, block, pressure, speeds, resolution, block_length_m=length,
-                               workers=workers, steady_tol=min(1e-3, 0.1 * tolerance), yeoh=yeoh,
-                               coarse_resolution=coarse)
-    except ValueError as exc:
-        raise InputError(f"method=fe: {exc}") from None
-    except RuntimeError as exc:  # the finite-strain contact Newton gave up
-        raise InputError(f"method=fe, finite strain: {exc} (raise resolution: on a steep profile the contact "
-                         "needs about 32 P2 elements per period or more)") from None
-    states = curve.states
-    mu = [s.mu for s in states]
-    mu_energy = [s.mu_energy for s in states]
-    balance = [s.energy_balance for s in states]
-    estimate = curve.error_estimate
-    converged = max(estimate) <= tolerance and all(s.steady for s in states)
-    if max(estimate) > tolerance:
-        notes.append(f"the FE error estimate {max(estimate):.2g} (against the coarser rung) exceeds the "
-                     f"tolerance {tolerance:g}: raise resolution")
-    unsteady = [s.speed_m_s for s in states + curve.coarse if not s.steady]
-    if unsteady:
-        notes.append("no periodic steady state within the simulated periods for v = "
-                     + ", ".join(f"{v:g}" for v in sorted(set(unsteady))) + " m/s (the last period is reported)")
-    data = {
-        "speeds_m_s": [float(v) for v in speeds],
-        "mu_hys": mu,
-        "contact_area_fraction": [s.contact_fraction for s in states],
-        **_indentation_keys(states),
-        "mu_hys_energy": mu_energy,
-        "energy_balance_error": max(balance),
-        "method": method,
-        "method_reason": reason,
-        "wall_time_s": 0.0,
-        "resolution": resolution.describe(),
-        "error_estimate": max(estimate),
-        "error_estimate_per_speed": estimate,
-        "error_estimate_method": ("|mu_h - mu_2h| / |mu_h|: the FE result against half the elements and time steps"
-                                  if coarse is None else
-                                  f"|mu_h - mu_H| / |mu_h|: the FE result against {coarse.elements_per_period} "
-                                  "elements per period and 4 time steps per element"),
-        "strain": "finite" if yeoh is not None else "small",
-        "tolerance": tolerance,
-        "converged": converged,
-        "pressure_Pa": float(pressure),
-        "poisson": float(block.poisson),
-        "block_height_m": float(block.height_m),
-        "block_length_m": None if length is None else float(length),
-        "substrate": substrate_text,
-        "substrate_scales": [profile.describe()],
-        "period_m": float(profile.period_m),
-        "scales": "combined",
-        "material": {**{k: v for k, v in material_info.items() if k != "reference_temperature_C"},
-                     "G0_Pa": series.G0, "g_inf": series.g_inf, "n_terms": len(series.g),
-                     "G_relaxed_Pa": float(block.relaxed_shear_modulus)},
-        "temperature": shift,
-        "solver": {"periods": [s.periods for s in states], "steady": [s.steady for s in states],
-                   "steady_change": [s.steady_change for s in states], "dofs": states[0].n_dofs,
-                   "time_steps": [s.steps for s in states],
-                   "mu_hys_half_resolution": [s.mu for s in curve.coarse],
-                   **({"coarse_resolution": coarse.describe(),
-                       "contact_tensile_max": [float(getattr(s, "contact_tensile_max", 0.0)) for s in states]}
-                      if coarse is not None else {})},
-        "pressure_profiles": _profiles(states, PROFILE_POINTS_IN_RESULT),
-        "notes": notes,
-    }
-    if yeoh_info is not None:
-        data["hyperelastic"] = yeoh_info
-    if length is not None:
-        data["dissipation_split"] = [s.dissipation_split for s in states]
-    data["dissipation_profile"] = [_profile_entry(s.speed_m_s, s.dissipation_profile["depth_m"],
-                                                  s.dissipation_profile["q_W_m3"]) for s in states]
-    data["dissipation_profile_method"] = (
-        "fe: the energy dissipated in the Prony arms over the last period at each quadrature point, divided "
-        "by the period, averaged over x in each mesh row (depth = row centre); fit: least squares on ln q "
-        "against y over the rows where q >= 1e-4 max q")
-    if params.get("static"):
-        from labfric.contact.fe import solve_fe_static
-
-        pressures = [float(p) for p in (params.get("pressures") or [pressure])]
-        if yeoh is not None:
-            from labfric.contact.fe_finite import solve_fe_finite_static
-
-            try:
-                static = solve_fe_finite_static(profile, block, pressures, resolution, block_length_m=length, yeoh=yeoh)
-            except RuntimeError as exc:
-                raise InputError(f"static, finite strain: {exc} (raise resolution)") from None
-        else:
-            static = solve_fe_static(profile, block, pressures, resolution, block_length_m=length)
-        data["static_indentation"] = {
-            "pressures_Pa": pressures, "indentation_m": [s["indentation_m"] for s in static],
-            "contact_area_fraction": [s["contact_area_fraction"] for s in static],
-            "approach_m": [s["approach_m"] for s in static], "resolution": resolution.describe(),
-            "modulus": ("the relaxed Yeoh energy at finite strain (the long-time limit of a hold)" if yeoh is not None
-                        else "relaxed (long-time) shear modulus G_inf = G0 g_inf, elastic contact"),
-            "G_relaxed_Pa": float(block.relaxed_shear_modulus),
-            "indentation_definition": "mean depth of the rubber surface below the plane of the asperity tips"}
-    tables = _tables(data, states)
-    data["wall_time_s"] = time.perf_counter() - t0
-    return Result(data=data, tables=tables, warnings=[n for n in notes if "not applied" in n or "exceeds" in n
-                                                      or "steady state" in n or "raise resolution" in n
-                                                      or "glassy modulus" in n or "differs from the Prony" in n])
-
-
-def _profile_entry(speed: float, depths, q) -> dict:
-    from labfric.contact.spectral import exponential_fit
-
-    Q0, a, r2 = exponential_fit(depths, q)
-    return {"speed_m_s": float(speed), "depth_m": [float(y) for y in depths], "q_W_m3": [float(v) for v in q],
-            "Q0_W_m3": Q0, "a_1_m": a, "r_squared": r2}
-
-
-def _spectral_dissipation_profiles(groups, curves, block, speeds, params) -> list[dict]:
-    """Per speed, the x-mean dissipation density q(y) (W/m^3) against the depth below the surface,
-    from the harmonic solution (``contact.spectral.dissipation_profile``), summed over the scales
-    when they are computed separately, and its exponential fit. The depths are log-spaced from
-    1/1000 of the largest period to the block height (2 periods for a half-space)."""
-    from labfric.contact.spectral import default_depths, dissipation_profile
-
-    period = max(float(g.period_m) for g in groups)
-    depths = default_depths(period, block.height_m, int(params.get("depth_points") or 50))
-    out = []
-    for i, v in enumerate(speeds):
-        q = sum(dissipation_profile(c.states[i], block, depths) for c in curves)
-        out.append(_profile_entry(v, depths, q))
-    return out
-
-
-def _static_curve(groups, curves, block, params, pressure) -> dict:
-    """The static indentation curve (load only): the elastic contact of the block with the relaxed
-    (long-time) modulus G_inf = G0 g_inf, i.e. the steady state at zero speed (every harmonic sees
-    omega = 0), at each pressure of ``pressures`` (default the nominal pressure), on the combined
-    profile. It is the end state of an infinitely long hold; a hold of t_hold that is short against
-    the longest relaxation time would be stiffer (G(t_hold) > G_inf). Resolution: ``resolution`` or
-    the sliding curve's, with N/2 and N/4 for the error estimates (as ``error_estimates``)."""
-    from labfric.contact.spectral import error_estimates, solve_steady_contact
-    from labfric.contact.substrates import SumProfile
-
-    profile = groups[0] if len(groups) == 1 else SumProfile(tuple(groups))
-    n = int(params.get("resolution") or max(c.resolution for c in curves))
-    pressures = [float(p) for p in (params.get("pressures") or [pressure])]
-    rungs = [[solve_steady_contact(profile, block, p, 0.0, m, tol=1e-9) for p in pressures]
-             for m in (max(16, n // 4), max(16, n // 2), n)]
-    states = rungs[-1]
-    return {"pressures_Pa": pressures, "indentation_m": [s.indentation_mean_m for s in states],
-            "contact_area_fraction": [s.contact_fraction for s in states],
-            "approach_m": [s.approach_m for s in states],
-            "indentation_error_estimate": error_estimates(*rungs[::-1], quantity="indentation_mean_m"),
-            "contact_area_error_estimate": error_estimates(*rungs[::-1], quantity="contact_fraction"),
-            "resolution": n,
-            "modulus": "relaxed (long-time) shear modulus G_inf = G0 g_inf, elastic contact",
-            "G_relaxed_Pa": float(block.relaxed_shear_modulus),
-            "indentation_definition": "mean depth of the rubber surface below the plane of the asperity tips"}
-
-
-def _profiles(states, points: int) -> dict:
-    """The pressure and rubber surface at the lowest, middle and highest speed (every speed is in
-    the ``contact_pressure`` table), x measured from the highest tip (so a contact is not cut by
-    the period's ends): over one period at <= ``points`` points, and in ``contact`` the window
-    around the loaded nodes at <= ``points`` points (contacts are narrow)."""
-    states = [states[i] for i in sorted({0, len(states) // 2, len(states) - 1})]
-    n = states[0].x_m.size
-    period = states[0].x_m[1] * n
-    shift = n // 2 - int(np.argmax(states[0].z_m))
-    x = (np.arange(n) - n // 2) * (period / n)
-    z = np.roll(states[0].z_m, shift)
-    pressures = [np.roll(s.pressure_Pa, shift) for s in states]
-    surfaces = [np.roll(s.surface_m, shift) for s in states]
-    stride = max(1, n // points)
-    full = slice(0, n, stride)
-    loaded = np.nonzero(np.any(np.array(pressures) > 0.0, axis=0))[0]
-    lo, hi = int(loaded.min()), int(loaded.max())
-    margin = max(2, (hi - lo) // 5)
-    lo, hi = max(0, lo - margin), min(n - 1, hi + margin)
-    zoom = slice(lo, hi + 1, max(1, (hi - lo + 1) // points))
-    return {"x_from_tip_m": x[full].tolist(), "substrate_z_m": z[full].tolist(),
-            "speeds_m_s": [s.speed_m_s for s in states],
-            "pressure_Pa": [q[full].tolist() for q in pressures],
-            "surface_z_m": [q[full].tolist() for q in surfaces],
-            "contact": {"x_from_tip_m": x[zoom].tolist(), "substrate_z_m": z[zoom].tolist(),
-                        "pressure_Pa": [q[zoom].tolist() for q in pressures]}}
+    return Result(data=data, tables=tables, warnings=solution.warnings)
 
 
 def _tables(data: dict, states) -> dict:

@@ -24,27 +24,16 @@ Where the numbers come from:
 
 from __future__ import annotations
 
-import re
 
 import numpy as np
 import pandas as pd
 
 from labfric import hookimpl
 from labfric.models import liquids as liquid_db
+from labfric.models.liquids import parse_names
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result, lookup
 from labfric.errors import InputError
 from labfric.models.surface_physics import interfacial_energy, spreading_coefficient
-
-
-def parse_names(value) -> list[str]:
-    """Liquid names from 'water, soap' or a TOML list (given as text or list)."""
-    if value is None:
-        return []
-    if isinstance(value, (list, tuple)):
-        items = [str(v) for v in value]
-    else:
-        items = re.split(r"[;,]", re.sub(r"[\[\]'\"]", "", str(value)))
-    return [s.strip() for s in items if s.strip()]
 
 
 def verdict(S: float) -> tuple[bool, str]:

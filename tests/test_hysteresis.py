@@ -76,13 +76,14 @@ def test_full_contact_analytic_through_the_analysis(tmp_path):
 
 
 def test_method_choice():
+    from labfric.contact import choose_method
     from labfric.contact.substrates import parse_substrate_terms
 
     terms = parse_substrate_terms("multi-indenter")
-    assert plugin.choose_method({"method": "fe"}, terms)[0] == "fe"
-    method, reason = plugin.choose_method({"method": "auto", "block_length": 0.02}, terms)
+    assert choose_method("fe", terms)[0] == "fe"
+    method, reason = choose_method("auto", terms, block_length_m=0.02)
     assert method == "fe" and "finite length" in reason
-    assert plugin.choose_method({"method": "auto"}, terms)[0] == "spectral"
+    assert choose_method("auto", terms)[0] == "spectral"
     with pytest.raises(InputError, match="does not apply"):
         run(material="table18:H-CB40", substrate="multi-indenter", block_length="0.02", method="spectral")
     with pytest.raises(InputError, match="material"):

@@ -73,16 +73,18 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Sequence
 
 import numpy as np
 from scipy import sparse
 
 from labfric.contact.cg import constrained_cg as shared_constrained_cg
+from labfric.contact.fe_common import (FEResolution, FESliding, PeriodRecord, _coarsening_mesh, contact_face,
+                                       dissipation_by_depth, prony_for_time_domain, reduce_dofs, taylor_hood_bases)
 
-__all__ = ["FEResolution", "FESliding", "FECurve", "PeriodRecord", "prony_for_time_domain", "BlockMesh",
-           "build_block_mesh", "contact_face", "taylor_hood_bases", "reduce_dofs", "solve_fe_sliding", "solve_fe_curve", "constrained_cg", "arm_dissipation_coefficients",
+__all__ = ["FEResolution", "FESliding", "PeriodRecord", "prony_for_time_domain", "BlockMesh",
+           "build_block_mesh", "contact_face", "taylor_hood_bases", "reduce_dofs", "solve_fe_sliding", "constrained_cg", "arm_dissipation_coefficients",
            "solve_fe_static", "dissipation_by_depth"]
 
 
@@ -90,24 +92,6 @@ __all__ = ["FEResolution", "FESliding", "FECurve", "PeriodRecord", "prony_for_ti
 # material in the time domain
 # ---------------------------------------------------------------------------------------------
 
-def prony_for_time_domain(material) -> tuple[float, np.ndarray, np.ndarray, float]:
-    """(G0 in Pa, g_i, tau_i in s, g_inf) of a ``PronySeries`` or of a
-    ``contact.spectral.ShiftedModulus`` around one: the horizontal shift G_T(w) = G_ref(a_T w)
-    is tau_i -> a_T tau_i; a vertical shift b_T is a scaling 1/b_T of G0 and is representable only
-    when b_T is the same for storage and loss (ValueError otherwise)."""
-    log10_aT, scale = 0.0, 1.0
-    base = material
-    if hasattr(material, "base") and hasattr(material, "log10_aT"):
-        if not math.isclose(material.bT_storage, material.bT_loss, rel_tol=1e-12):
-            raise ValueError("different vertical shifts of G' and G'' (b_T) are not a Prony series in time; "
-                             "the time-domain method needs b_T,storage = b_T,loss")
-        log10_aT, scale, base = material.log10_aT, 1.0 / material.bT_storage, material.base
-    if not all(hasattr(base, a) for a in ("G0", "g", "tau", "g_inf")):
-        raise ValueError("the time-domain FE method needs a Prony series (G0, g_i, tau_i, g_inf)")
-    g = np.asarray(base.g, dtype=float)
-    tau = np.asarray(base.tau, dtype=float) * 10.0 ** log10_aT
-    keep = g > 0.0
-    return float(base.G0) * scale, g[keep], tau[keep], float(base.g_inf)
 
 
 def arm_dissipation_coefficients(dt: float, tau: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -165,94 +149,12 @@ class BlockMesh:
         return self.n_u + self.n_p
 
 
-def _graded_heights(height: float, first: float, growth: float) -> np.ndarray:
-    """Node heights 0 = y_0 < ... < y_n = H with spacing first * growth^j, rescaled to end at H."""
-    if height <= first * 1.0001:
-        return np.array([0.0, height])
-    if growth <= 1.0 + 1e-9:
-        n = max(1, int(round(height / first)))
-        return np.linspace(0.0, height, n + 1)
-    n = max(1, int(round(math.log(1.0 + height * (growth - 1.0) / first) / math.log(growth))))
-    steps = first * growth ** np.arange(n)
-    y = np.concatenate([[0.0], np.cumsum(steps)])
-    return y * (height / y[-1])
 
 
-def _coarsening_mesh(length: float, height: float, elements_x: int, growth: float, first_aspect: float,
-                     coarsen: float, min_columns: int):
-    """Triangles in rows: ``elements_x`` columns at the contact face y = 0, row heights starting at
-    ``first_aspect`` * dx and growing by ``growth``; a row whose height exceeds ``coarsen`` times its
-    column width halves the number of columns above it (three triangles per coarse column in the
-    transition row), down to ``min_columns``. The contact sweeps the whole face, so x is uniform
-    there; the field decays with depth, so the elements grow in both directions."""
-    from skfem import MeshTri
-
-    dx0 = length / elements_x
-    y = _graded_heights(height, first_aspect * dx0, growth)
-    rows = [np.linspace(0.0, length, elements_x + 1)]
-    points = [np.c_[rows[0], np.zeros(rows[0].size)]]
-    index = [np.arange(rows[0].size)]
-    count = rows[0].size
-    triangles = []
-    for j in range(1, y.size):
-        n_below = rows[-1].size - 1
-        dy = y[j] - y[j - 1]
-        n = n_below
-        if dy > coarsen * (length / n_below) and n_below % 2 == 0 and n_below // 2 >= min_columns:
-            n = n_below // 2
-        x = np.linspace(0.0, length, n + 1)
-        ids = count + np.arange(x.size)
-        count += x.size
-        points.append(np.c_[x, np.full(x.size, y[j])])
-        b = index[-1]
-        if n == n_below:
-            for i in range(n):
-                triangles += [(b[i], b[i + 1], ids[i + 1]), (b[i], ids[i + 1], ids[i])]
-        else:
-            for i in range(n):
-                b0, b1, b2, t0, t1 = b[2 * i], b[2 * i + 1], b[2 * i + 2], ids[i], ids[i + 1]
-                triangles += [(b0, b1, t0), (b1, t1, t0), (b1, b2, t1)]
-        rows.append(x)
-        index.append(ids)
-    p = np.ascontiguousarray(np.vstack(points).T)
-    t = np.ascontiguousarray(np.array(triangles, dtype=np.int64).T)
-    return MeshTri(p, t)
 
 
-def taylor_hood_bases(mesh):
-    """(P2 vector basis, P1 pressure basis, component 0/1 of each displacement dof) on ``mesh``,
-    with the 3-point quadrature both FE solvers integrate with."""
-    from skfem import Basis, ElementTriP1, ElementTriP2, ElementVector
-
-    ub = Basis(mesh, ElementVector(ElementTriP2()), intorder=2)
-    pb = ub.with_element(ElementTriP1())
-    comp = np.empty(ub.N, dtype=int)
-    comp[ub.nodal_dofs[0]] = 0
-    comp[ub.nodal_dofs[1]] = 1
-    comp[ub.facet_dofs[0]] = 0
-    comp[ub.facet_dofs[1]] = 1
-    return ub, pb, comp
 
 
-def reduce_dofs(locations: np.ndarray, fixed: np.ndarray | None, components: np.ndarray, length: float,
-                tol: float, periodic: bool) -> tuple[np.ndarray, int]:
-    """(full index -> reduced index, -1 where ``fixed``; number of reduced unknowns): when
-    ``periodic`` the dofs at x = length are tied to those at x = 0 (same y and component)."""
-    n = locations.shape[1]
-    target = np.arange(n)
-    if periodic:
-        right = np.nonzero(np.abs(locations[0] - length) < tol)[0]
-        left = np.nonzero(np.abs(locations[0]) < tol)[0]
-        key_left = {(round(locations[1, i] / tol), components[i]): i for i in left}
-        for i in right:
-            target[i] = key_left[(round(locations[1, i] / tol), components[i])]
-    masters = np.unique(target[~fixed[target]] if fixed is not None else target)
-    index = -np.ones(n, dtype=int)
-    index[masters] = np.arange(masters.size)
-    out = index[target]
-    if fixed is not None:
-        out[fixed[target]] = -1
-    return out, masters.size
 
 
 def build_block_mesh(length: float, height: float, elements_x: int, periodic: bool,
@@ -306,32 +208,6 @@ def build_block_mesh(length: float, height: float, elements_x: int, periodic: bo
                      centroid_y=centroid_y, row_edges_y=np.unique(mesh.p[1]))
 
 
-def contact_face(mesh, locs: np.ndarray, comp: np.ndarray, tol: float, u_index: np.ndarray, n_u: int):
-    """The contact face y = 0 of a P2 vector mesh: (the reduced u_y unknowns on it sorted by x,
-    their x, their tributary lengths int phi_j ds, the full u_y dofs of the face). ``locs`` and
-    ``comp`` are the full dofs' locations and components, ``u_index`` maps full to reduced dofs
-    (periodic ties: a tied unknown gets both halves, and its x is the smallest, x = L being x = 0)."""
-    from skfem import ElementTriP2, ElementVector, FacetBasis, LinearForm, asm
-
-    bottom = mesh.facets_satisfying(lambda p: np.isclose(p[1], 0.0))
-    fb = FacetBasis(mesh, ElementVector(ElementTriP2()), facets=bottom, intorder=4)
-
-    @LinearForm
-    def unit_vertical(v, w):
-        return v[1]
-
-    tributary_full = asm(unit_vertical, fb)
-    dofs_y = np.nonzero((np.abs(locs[1]) < tol) & (comp == 1))[0]
-    reduced = u_index[dofs_y]
-    tributary = np.zeros(n_u)
-    np.add.at(tributary, reduced, tributary_full[dofs_y])
-    order_dofs = np.unique(reduced)
-    cx = np.full(n_u, np.inf)
-    np.minimum.at(cx, reduced, locs[0, dofs_y])
-    cx = cx[order_dofs]
-    sort = np.argsort(cx)
-    contact = order_dofs[sort]
-    return contact, cx[sort], tributary[contact], dofs_y
 
 
 def _system_matrix(m: BlockMesh, G_eff: float, bulk: float) -> sparse.csc_matrix:
@@ -395,106 +271,13 @@ def constrained_cg(C: np.ndarray, z: np.ndarray, total: float, f_start: np.ndarr
 # one speed
 # ---------------------------------------------------------------------------------------------
 
-@dataclass(frozen=True)
-class FEResolution:
-    """Elements (P2) per substrate period along x, time steps per period lambda / v, and the
-    growth of the element height with depth."""
-
-    elements_per_period: int = 32
-    steps_per_period: int = 128
-    growth: float = 1.25
-
-    def describe(self) -> dict:
-        return {"elements_per_period": self.elements_per_period, "steps_per_period": self.steps_per_period,
-                "growth": self.growth}
 
 
-@dataclass
-class FESliding:
-    """The sliding state at one speed (last simulated period)."""
-
-    speed_m_s: float
-    mu: float                       # from the mean tangential force over the last period
-    mu_energy: float                # from the dissipation in the Prony arms over the last period
-    mu_work: float                  # from the work of the contact forces on the rubber over the last period
-    mu_per_period: list[float]
-    mu_energy_per_period: list[float]
-    contact_fraction: float         # mean over the last period
-    indentation_mean_m: float       # mean depth of the rubber surface below the tip plane
-    approach_m: float               # mean approach d of the substrate over the last period
-    periods: int
-    steady: bool
-    steady_change: float            # estimated relative distance from the steady limit (_remaining)
-    dissipation_split: dict | None  # finite block: leading / middle / trailing fractions
-    x_m: np.ndarray                 # contact nodes (rubber frame = substrate frame at the end of a period)
-    z_m: np.ndarray                 # substrate heights under them at the last step
-    pressure_Pa: np.ndarray         # nodal pressure f_j / w_j at the last step
-    surface_m: np.ndarray           # rubber surface height u_y - d in the substrate's frame, last step
-    indentation_amplitude_m: float  # half the peak-to-peak depth of the surface below the tip plane
-    indentation_max_m: float        # the deepest point of the surface below the tip plane
-    indentation_cavity_m: float     # depth over the lowest substrate point
-    n_dofs: int
-    steps: int
-    wall_time_s: float
-    resolution: FEResolution = field(default_factory=FEResolution)
-    # x-mean dissipated power per unit volume of the last period per mesh row: {"depth_m": row
-    # centres, "q_W_m3": ..., "row_edges_m": ...} (see dissipation_by_depth)
-    dissipation_profile: dict | None = None
-
-    @property
-    def energy_balance(self) -> float:
-        return abs(self.mu - self.mu_energy) / max(abs(self.mu), 1e-300)
 
 
 _SQRT2 = math.sqrt(2.0)
 
 
-@dataclass
-class PeriodRecord:
-    """The period means of a sliding run, one entry per simulated period, and what a result takes
-    from them: the Aitken limits of mu (tangential force), of the dissipation and of the contact
-    work, the last period's contact state, the steady-state test and the finite block's split
-    (both FE solvers keep their books here)."""
-
-    normal_force: float          # N per unit depth
-    period_m: float
-    mu: list[float] = field(default_factory=list)
-    energy: list[float] = field(default_factory=list)
-    work: list[float] = field(default_factory=list)
-    area: list[float] = field(default_factory=list)
-    approach: list[float] = field(default_factory=list)
-    depth: list[float] = field(default_factory=list)
-    thirds: np.ndarray = field(default_factory=lambda: np.zeros(3))  # last period: trailing, middle, leading
-
-    def add(self, force_x, dissipated_thirds, work: float, area, approach, depth) -> None:
-        """One period: the tangential force, area, approach and depth at each step, the energy
-        dissipated in each third of the block and the work of the contact forces (J per m)."""
-        scale = self.normal_force * self.period_m
-        self.mu.append(float(np.mean(force_x)) / self.normal_force)
-        self.energy.append(float(np.sum(dissipated_thirds)) / scale)
-        self.work.append(float(work) / scale)
-        self.area.append(float(np.mean(area)))
-        self.approach.append(float(np.mean(approach)))
-        self.depth.append(float(np.mean(depth)))
-        self.thirds = np.asarray(dissipated_thirds, dtype=float).copy()
-
-    def change(self) -> float:
-        """Estimated relative distance of mu and of the dissipation from their steady limits."""
-        return max(_remaining(self.mu), _remaining(self.energy)) if len(self.mu) >= 2 else math.inf
-
-    def split(self) -> dict | None:
-        """A finite block's last-period dissipation: leading (x > 2B/3), middle and trailing thirds."""
-        total = float(self.thirds.sum())
-        if not total > 0.0:
-            return None
-        return {"leading": float(self.thirds[2]) / total, "middle": float(self.thirds[1]) / total,
-                "trailing": float(self.thirds[0]) / total, "energy_per_period_J_per_m": total}
-
-    def result_fields(self) -> dict:
-        return {"mu": _limit(self.mu), "mu_energy": _limit(self.energy), "mu_per_period": self.mu,
-                "mu_energy_per_period": self.energy, "mu_work": _limit(self.work),
-                "contact_fraction": self.area[-1], "indentation_mean_m": self.depth[-1],
-                "approach_m": self.approach[-1]}
 
 
 def _deviator(m: BlockMesh, u: np.ndarray) -> np.ndarray:
@@ -686,56 +469,12 @@ def solve_fe_static(profile, block, pressures_Pa: Sequence[float], resolution: F
     return out
 
 
-def dissipation_by_depth(mesh: BlockMesh, q_W_m3: np.ndarray) -> dict | None:
-    """The x-mean of a per-quadrature-point dissipation density (W/m^3) in each mesh row (every
-    element lies in one row): sum q w / sum w over the row's quadrature points, w the quadrature
-    weights; the depth of a row is its centre. The rows' sum of q times their height is the
-    dissipated power per unit area of the contact face (W/m^2)."""
-    if mesh.centroid_y is None or mesh.row_edges_y is None:
-        return None
-    edges = np.asarray(mesh.row_edges_y, dtype=float)
-    row = np.clip(np.searchsorted(edges, mesh.centroid_y) - 1, 0, edges.size - 2)
-    W = mesh.weights
-    total = np.bincount(row, weights=q_W_m3 * W, minlength=edges.size - 1)
-    area = np.bincount(row, weights=W, minlength=edges.size - 1)
-    q = np.divide(total, area, out=np.zeros_like(total), where=area > 0.0)
-    return {"depth_m": (0.5 * (edges[1:] + edges[:-1])).tolist(), "q_W_m3": q.tolist(),
-            "row_edges_m": edges.tolist()}
 
 
-def _geometric_ratio(values: list[float]) -> float | None:
-    """The ratio q of the last consecutive differences when the last four values approach their
-    limit geometrically (two ratios within 10 % of each other, 0 < q < 0.98), else None. A linear
-    transient (the decay of the start's Prony arms, e.g. full contact) is geometric: the period
-    map is affine, its slowest mode decays by exp(-T/tau) per period T."""
-    if len(values) < 4:
-        return None
-    d1, d2, d3 = (values[-3] - values[-4], values[-2] - values[-3], values[-1] - values[-2])
-    if d1 == 0.0 or d2 == 0.0:
-        return None
-    q1, q2 = d2 / d1, d3 / d2
-    if not (0.0 < q2 < 0.98 and 0.0 < q1 < 0.98) or abs(q2 - q1) > 0.1 * q2:
-        return None
-    return q2
 
 
-def _limit(values: list[float]) -> float:
-    """The last value, or its Aitken extrapolation when the sequence converges geometrically."""
-    q = _geometric_ratio(values)
-    if q is None:
-        return values[-1]
-    return values[-1] + (values[-1] - values[-2]) * q / (1.0 - q)
 
 
-def _remaining(values: list[float]) -> float:
-    """Relative distance of the reported value (``_limit``) from the steady limit: the change
-    between the last two periods, or, when the transient is geometric, the change of the Aitken
-    limit between the last two windows of four periods, whichever is smaller."""
-    scale = max(abs(values[-1]), 1e-300)
-    plain = abs(values[-1] - values[-2]) / scale
-    if len(values) >= 5 and _geometric_ratio(values) is not None and _geometric_ratio(values[:-1]) is not None:
-        return min(plain, abs(_limit(values) - _limit(values[:-1])) / scale)
-    return plain
 
 
 def _area_fraction(pressure: np.ndarray, mesh: BlockMesh, length: float) -> float:
@@ -753,53 +492,7 @@ def _area_fraction(pressure: np.ndarray, mesh: BlockMesh, length: float) -> floa
 # a curve over speeds with a two-rung error estimate
 # ---------------------------------------------------------------------------------------------
 
-@dataclass
-class FECurve:
-    speeds_m_s: list[float]
-    states: list[FESliding]          # at the finer resolution
-    coarse: list[FESliding]          # at half the resolution (for the error estimate)
-    resolution: FEResolution
-    error_estimate: list[float]      # |mu_h - mu_2h| / |mu_h| per speed
-    wall_time_s: float
-
-    @property
-    def mu(self) -> list[float]:
-        return [s.mu for s in self.states]
 
 
-def _one(args) -> FESliding:
-    profile, block, pressure, speed, resolution, length, max_periods, steady_tol, yeoh = args
-    if yeoh is not None:
-        from labfric.contact.fe_finite import solve_fe_finite_sliding
-
-        return solve_fe_finite_sliding(profile, block, pressure, speed, resolution, length, yeoh=yeoh,
-                                       max_periods=max_periods, steady_tol=steady_tol)
-    return solve_fe_sliding(profile, block, pressure, speed, resolution, length,
-                            max_periods=max_periods, steady_tol=steady_tol)
 
 
-def solve_fe_curve(profile, block, pressure_Pa: float, speeds: Sequence[float],
-                   resolution: FEResolution = FEResolution(), block_length_m: float | None = None,
-                   workers: int = 1, max_periods: int = 20, steady_tol: float = 1e-3,
-                   yeoh=None, coarse_resolution: FEResolution | None = None) -> FECurve:
-    """mu(v) at ``resolution`` and at half of it (half the elements per period and half the
-    steps; or at ``coarse_resolution``), the error estimate being their relative difference (for a
-    second-order scheme about three times the error of the finer rung: conservative). ``yeoh``
-    (a ``contact.fe_finite.Yeoh``): the finite-strain solver instead of the small-strain one."""
-    t0 = time.perf_counter()
-    speeds = [float(v) for v in speeds]
-    coarse_res = coarse_resolution or FEResolution(max(4, resolution.elements_per_period // 2),
-                                                   max(8, resolution.steps_per_period // 2),
-                                                   1.0 + 2.0 * (resolution.growth - 1.0))
-    jobs = [(profile, block, pressure_Pa, v, r, block_length_m, max_periods, steady_tol, yeoh)
-            for r in (resolution, coarse_res) for v in speeds]
-    if workers and workers > 1 and len(jobs) > 1:
-        from concurrent.futures import ProcessPoolExecutor
-
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
-            results = list(pool.map(_one, jobs))
-    else:
-        results = [_one(j) for j in jobs]
-    fine, coarse = results[:len(speeds)], results[len(speeds):]
-    estimate = [abs(a.mu - b.mu) / max(abs(a.mu), 1e-300) for a, b in zip(fine, coarse)]
-    return FECurve(speeds, fine, coarse, resolution, estimate, time.perf_counter() - t0)

@@ -118,8 +118,8 @@ from typing import Callable, Sequence
 import numpy as np
 from scipy import sparse
 
-from labfric.contact.fe import (FEResolution, FESliding, PeriodRecord, _coarsening_mesh, contact_face,
-                                dissipation_by_depth, prony_for_time_domain, reduce_dofs, taylor_hood_bases)
+from labfric.contact.fe_common import (FEResolution, FESliding, PeriodRecord, _coarsening_mesh, contact_face,
+                                       dissipation_by_depth, prony_for_time_domain, reduce_dofs, taylor_hood_bases)
 
 __all__ = ["Yeoh", "yeoh_plane_strain", "FiniteMesh", "build_finite_mesh", "ProblemState", "SimoArms",
            "solve_fe_finite_sliding", "solve_fe_finite_static", "pure_shear_nominal_stress",

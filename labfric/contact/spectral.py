@@ -94,6 +94,7 @@ import numpy as np
 from scipy import fft as _fft
 
 from labfric.contact.cg import constrained_cg
+from labfric.models.viscoelastic import ShiftedModulus  # noqa: F401  (the series at another temperature)
 
 __all__ = ["ViscoelasticBlock", "ShiftedModulus", "SteadyContact", "HysteresisCurve",
            "solve_steady_contact", "solve_curve", "mu_from_energy", "layer_factor",
@@ -104,22 +105,6 @@ __all__ = ["ViscoelasticBlock", "ShiftedModulus", "SteadyContact", "HysteresisCu
 # ---------------------------------------------------------------------------------------------
 # material and block
 # ---------------------------------------------------------------------------------------------
-
-class ShiftedModulus:
-    """G*(omega) at another temperature: G'_T(w) = G'_ref(a_T w)/b_T,storage and
-    G''_T(w) = G''_ref(a_T w)/b_T,loss (the contract's convention: the isotherm at T moves to the
-    reduced frequency a_T f and is multiplied by b_T to land on the master curve)."""
-
-    def __init__(self, base, log10_aT: float, bT_storage: float = 1.0, bT_loss: float = 1.0):
-        self.base = base
-        self.log10_aT = float(log10_aT)
-        self.bT_storage = float(bT_storage)
-        self.bT_loss = float(bT_loss)
-
-    def complex(self, omega):
-        g = self.base.complex(np.asarray(omega, dtype=float) * 10.0 ** self.log10_aT)
-        return g.real / self.bT_storage + 1j * g.imag / self.bT_loss
-
 
 def _signed_modulus(material, omega) -> np.ndarray:
     """G*(omega) for signed omega (rad/s): conj for omega < 0 (real kernel in time)."""

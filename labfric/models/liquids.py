@@ -262,3 +262,14 @@ def with_components(liquid: Liquid, total: float | None, dispersive: float | Non
     total, dispersive, polar = complete_components(total, dispersive, polar, what=liquid.name)
     return replace(liquid, gamma_total_mN_m=total, gamma_dispersive_mN_m=dispersive,
                    gamma_polar_mN_m=polar, source=source)
+
+
+def parse_names(value) -> list[str]:
+    """Liquid names from 'water, soap' or a TOML list (given as text or list)."""
+    if value is None:
+        return []
+    if isinstance(value, (list, tuple)):
+        items = [str(v) for v in value]
+    else:
+        items = re.split(r"[;,]", re.sub(r"[\[\]'\"]", "", str(value)))
+    return [s.strip() for s in items if s.strip()]

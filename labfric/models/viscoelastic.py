@@ -133,3 +133,19 @@ def arrhenius_log10_bT(T_C, Ea_J_mol: float, Tref_C: float):
     T = np.asarray(T_C, dtype=float) + 273.15
     Tr = Tref_C + 273.15
     return (Ea_J_mol / R_GAS) * (1.0 / Tr - 1.0 / T) / math.log(10.0)
+
+
+class ShiftedModulus:
+    """G*(omega) at another temperature: G'_T(w) = G'_ref(a_T w)/b_T,storage and
+    G''_T(w) = G''_ref(a_T w)/b_T,loss (the contract's convention: the isotherm at T moves to the
+    reduced frequency a_T f and is multiplied by b_T to land on the master curve)."""
+
+    def __init__(self, base, log10_aT: float, bT_storage: float = 1.0, bT_loss: float = 1.0):
+        self.base = base
+        self.log10_aT = float(log10_aT)
+        self.bT_storage = float(bT_storage)
+        self.bT_loss = float(bT_loss)
+
+    def complex(self, omega):
+        g = self.base.complex(np.asarray(omega, dtype=float) * 10.0 ** self.log10_aT)
+        return g.real / self.bT_storage + 1j * g.imag / self.bT_loss

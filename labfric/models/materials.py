@@ -1,0 +1,95 @@
+"""Rubber materials for the hysteresis solver: a Prony series from a fit result or the thesis'
+Table 18, and the same series moved to a test temperature by a WLF shift (a mastering result's,
+with its Arrhenius vertical shifts when it has activation energies, or the thesis' Table 8).
+
+``prony_from_result(data, where)`` checks and builds a ``PronySeries`` from a ``prony`` result;
+``temperature_shift(series, temperature_C, ...)`` returns (material, description): the series
+itself, or a ``ShiftedModulus`` around it, and what was applied.
+"""
+
+from __future__ import annotations
+
+import math
+
+from labfric.errors import InputError
+from labfric.models.viscoelastic import R_GAS, PronySeries, ShiftedModulus, wlf_log10_aT, wlf_rereference
+
+__all__ = ["prony_from_result", "temperature_shift", "table18_series"]
+
+
+def table18_series(name: str) -> PronySeries:
+    """Thesis Table 18's Prony series of compound ``name`` (G0 = 2 C10 / g_inf); KeyError if absent."""
+    return PronySeries.from_table18(name)
+
+
+def prony_from_result(data: dict, where: str) -> PronySeries:
+    """The Prony series of a ``prony`` result (G0_Pa, g_inf, terms [{g, tau_s}]), checked."""
+    try:
+        series = PronySeries.from_dict(data)
+    except (KeyError, TypeError, ValueError) as exc:
+        raise InputError(f"{where}: expected a prony result with G0_Pa, g_inf and terms [{{g, tau_s}}] "
+                         f"({type(exc).__name__}: {exc})") from None
+    if not series.G0 > 0.0 or min(series.g, default=0.0) < 0.0 or series.g_inf < 0.0:
+        raise InputError(f"{where}: the Prony series must have G0 > 0 and non-negative g_i, g_inf")
+    return series
+
+
+def temperature_shift(series, temperature_C: float | None, *, mastering: dict | None = None,
+                      table18: str | None = None, reference_temperature_C: float | None = None,
+                      notes: list[str]):
+    """(material for the solver, shift description). WLF from ``mastering`` (a mastering result's
+    data: wlf {C1, C2}, reference_temperature_C, activation_energy_kJ_mol), re-referenced to the
+    series' own reference temperature; else thesis Table 8 for a Table 18 compound; else none (the
+    series at its own reference temperature, with a note when a temperature was asked for)."""
+    T = temperature_C
+    if mastering is not None:
+        m = mastering
+        try:
+            C1, C2 = float(m["wlf"]["C1"]), float(m["wlf"]["C2"])
+            T_master = float(m["reference_temperature_C"])
+        except (KeyError, TypeError, ValueError):
+            raise InputError("mastering result: expected wlf {C1, C2} and reference_temperature_C") from None
+        T_ref = T_master if reference_temperature_C is None else float(reference_temperature_C)
+        if T_ref != T_master:
+            C1, C2 = wlf_rereference(C1, C2, T_master, T_ref)
+        source = "mastering result (WLF"
+        energies = m.get("activation_energy_kJ_mol") or {}
+    elif table18 is not None:
+        from labfric.data import read_table
+
+        table = read_table("wlf_table8.csv")
+        row = table[table["compound"] == table18]
+        if row.empty:
+            if T is not None:
+                notes.append(f"temperature {T} degC not applied: no WLF constants for {table18}; "
+                             "the Prony series is used at its own reference temperature")
+            return series, {"temperature_C": None, "reference_temperature_C": None, "log10_aT": 0.0,
+                            "source": "none (series at its own reference temperature)"}
+        C1, C2, T_ref = (float(row[c].iloc[0]) for c in ("C1", "C2_degC", "Tref_degC"))
+        source = "thesis Table 8 (WLF"
+        energies = {}
+    else:
+        if T is not None:
+            notes.append(f"temperature {T} degC not applied: no WLF shift available (give a mastering result); "
+                         "the Prony series is used at its own reference temperature")
+        return series, {"temperature_C": None, "reference_temperature_C": reference_temperature_C,
+                        "log10_aT": 0.0, "source": "none (series at its own reference temperature)"}
+    if T is None:
+        T = T_ref
+    if C2 + (T - T_ref) <= 0.0:
+        raise InputError(f"temperature {T} degC is below the WLF singularity T_ref - C2 = {T_ref - C2:.1f} degC")
+    log10_aT = float(wlf_log10_aT(T, C1, C2, T_ref)) + 0.0  # no -0.0 in the result
+    Tk, Trk = T + 273.15, T_ref + 273.15
+
+    def bT(key):
+        Ea = energies.get(key)
+        return 1.0 if Ea in (None, 0.0) else math.exp(float(Ea) * 1e3 / R_GAS * (1.0 / Trk - 1.0 / Tk))
+
+    bT_storage, bT_loss = bT("storage"), bT("loss")
+    vertical = bT_storage != 1.0 or bT_loss != 1.0
+    shift = {"temperature_C": float(T), "reference_temperature_C": float(T_ref), "log10_aT": log10_aT,
+             "bT_storage": bT_storage, "bT_loss": bT_loss, "wlf": {"C1": C1, "C2": C2},
+             "source": source + (" + Arrhenius vertical shifts)" if vertical else ", horizontal only)")}
+    if log10_aT == 0.0 and not vertical:
+        return series, shift
+    return ShiftedModulus(series, log10_aT, bT_storage, bT_loss), shift

@@ -1,0 +1,158 @@
+"""The house rules of the code base, checked by walking every module's imports with ``ast``:
+no import cycle between labfric modules, and no import across the walls the package docstrings
+draw (README "Architecture"):
+
+- core (``labfric/*.py``, ``labfric.data``) imports neither the models, the solver, the plugins,
+  the readers nor the benchmark and sample generators (the registry and ``labfric.bench`` find
+  plugins and benchmark modules by name at run time);
+- ``labfric.models`` imports only the core's errors, units and data tables, and other models;
+- ``labfric.contact`` imports the core's errors, data, units, readers and registry (for measured
+  profiles), ``labfric.models.viscoelastic`` and itself;
+- a reader (``instruments/``) imports the core and the models, never a plugin or the solver;
+- an analysis plugin (``plugins/``) imports the core, the models and the solver, never another
+  plugin or a reader: what two plugins share lives in the models.
+
+Every import counts, also those inside functions (a deferred import is still a dependency).
+"""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+# where each package of the labfric namespace lives in the repository (pyproject's package-dir)
+FOLDERS = {"labfric": ROOT / "labfric", "labfric.plugins": ROOT / "plugins",
+           "labfric.instruments": ROOT / "instruments"}
+
+CORE_FOR_MODELS = {"labfric.errors", "labfric.units", "labfric.data"}
+CORE_FOR_CONTACT = CORE_FOR_MODELS | {"labfric.reader", "labfric.registry", "labfric.measurement"}
+
+
+def module_files() -> dict[str, Path]:
+    out = {}
+    for package, folder in FOLDERS.items():
+        for path in folder.rglob("*.py"):
+            rel = path.relative_to(folder).with_suffix("")
+            parts = [p for p in rel.parts if p != "__init__"]
+            if package == "labfric" and parts and parts[0] in ("plugins", "instruments"):
+                continue
+            out[".".join([package, *parts])] = path
+    return out
+
+
+def imports_of(name: str, path: Path, known: set[str]) -> set[str]:
+    tree = ast.parse(path.read_text(encoding="utf-8"), str(path))
+    package = name if path.name == "__init__.py" else name.rsplit(".", 1)[0]
+    found = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            targets = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                anchor = package.split(".")
+                anchor = anchor[:len(anchor) - node.level + 1]
+                base = ".".join(anchor + ([base] if base else []))
+            # 'from labfric.models import tts' imports the module labfric.models.tts
+            targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in known else base for a in node.names]
+        else:
+            continue
+        for target in targets:
+            while target and target not in known:
+                target = target.rpartition(".")[0]
+            if target and target.startswith("labfric") and target != name:
+                found.add(target)
+    return found
+
+
+def graph() -> dict[str, set[str]]:
+    files = module_files()
+    known = set(files)
+    return {name: imports_of(name, path, known) for name, path in files.items()}
+
+
+def room(name: str) -> str:
+    for prefix in ("labfric.models", "labfric.contact", "labfric.plugins", "labfric.instruments",
+                   "labfric.benchmarks", "labfric.samplegen"):
+        if name == prefix or name.startswith(prefix + "."):
+            return prefix.split(".")[1]
+    return "core"
+
+
+def broken_rules(g: dict[str, set[str]]) -> list[str]:
+    bad = []
+    for source, targets in g.items():
+        for target in targets:
+            src, dst = room(source), room(target)
+            if src == "core" and dst != "core" and not (source == "labfric.bench" and target == "labfric.benchmarks"):
+                bad.append(f"{source} -> {target}: the core imports no {dst}")
+            elif src == "models" and dst != "models" and target not in CORE_FOR_MODELS:
+                bad.append(f"{source} -> {target}: models import only {sorted(CORE_FOR_MODELS)} and models")
+            elif src == "contact" and dst != "contact" and target not in CORE_FOR_CONTACT | {
+                    "labfric.models.viscoelastic", "labfric.models"}:
+                bad.append(f"{source} -> {target}: the solver imports only the core's basics and the viscoelastic series")
+            elif src == "instruments" and dst in ("plugins", "contact", "benchmarks", "samplegen"):
+                bad.append(f"{source} -> {target}: a reader imports no {dst}")
+            elif src == "instruments" and dst == "instruments" and target != "labfric.instruments":
+                bad.append(f"{source} -> {target}: a reader is one file and imports no other reader")
+            elif src == "plugins" and dst in ("instruments", "benchmarks", "samplegen"):
+                bad.append(f"{source} -> {target}: a plugin imports no {dst}")
+            elif src == "plugins" and dst == "plugins" and target != "labfric.plugins":
+                bad.append(f"{source} -> {target}: a plugin imports no other plugin (shared numerics go to models)")
+    return sorted(bad)
+
+
+def cycles(g: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components with more than one module (Tarjan)."""
+    index, low, stack, on, out = {}, {}, [], set(), []
+    counter = [0]
+
+    def visit(v):
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in g.get(v, ()):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                out.append(sorted(comp))
+
+    for v in sorted(g):
+        if v not in index:
+            visit(v)
+    return out
+
+
+def test_the_walk_sees_the_packages():
+    g = graph()
+    assert {"labfric.runner", "labfric.models.tts", "labfric.contact.spectral", "labfric.plugins.hysteresis",
+            "labfric.instruments.ares"} <= set(g)
+    assert "labfric.contact" in g["labfric.plugins.hysteresis"]
+    assert "labfric.contact.fe_common" in g["labfric.contact.fe_finite"]
+
+
+def test_no_import_cycles():
+    assert cycles(graph()) == []
+
+
+def test_imports_keep_the_house_rules():
+    assert broken_rules(graph()) == []
+
+
+def test_the_checker_catches_a_cycle_and_a_broken_wall():
+    g = {"labfric.a": {"labfric.b"}, "labfric.b": {"labfric.a"}, "labfric.runner": {"labfric.models.tts"}}
+    assert cycles(g) == [["labfric.a", "labfric.b"]]
+    assert broken_rules(g) == ["labfric.runner -> labfric.models.tts: the core imports no models"]
