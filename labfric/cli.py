@@ -26,6 +26,7 @@ examples:
   labfric run scene.toml --out results/         compute it; report.html, results.xlsx, results.json
   labfric plugins                               every reader and analysis, and where it came from
   labfric bench visco                           run time against error of the numerical methods
+  labfric new-plugin mylog --kind reader        write a reader plugin, a sample file and its test
 
 plugins: built-ins first, then installed packages (entry-point group 'labfric'), then each
 --plugins-dir DIR, then the folders of LABFRIC_PLUGINS_DIR (a path list). A plugin that fails
@@ -105,6 +106,15 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--json", action="store_true", help="print results.json to stdout as well")
     rn.add_argument("--store", metavar="PATH", help="results store (SQLite file); default OUT/labfric-store.sqlite")
     rn.add_argument("--no-report", action="store_true", help="skip report.html and results.xlsx")
+
+    np_ = sub.add_parser("new-plugin", parents=[common], help="write a working one-file plugin with a sample and a test",
+                         description="Write a reader or analysis plugin (NAME.py), a sample file it reads and a "
+                                     "pytest test of it into DIR; --package makes an installable package instead.")
+    np_.add_argument("name", metavar="NAME")
+    np_.add_argument("--kind", choices=("reader", "analysis"), required=True)
+    np_.add_argument("--dir", default=".", metavar="DIR", help="where to write (default: the current folder)")
+    np_.add_argument("--package", action="store_true",
+                     help="an installable package (pyproject.toml with the labfric entry point) in DIR/NAME")
 
     b = sub.add_parser("bench", parents=[common], help="run-time-versus-error benchmarks",
                        description="Print run time against error of the numerical methods.")
@@ -280,8 +290,23 @@ def cmd_bench(args) -> int:
     return 0
 
 
+def cmd_new_plugin(args) -> int:
+    from labfric.scaffold import new_plugin
+
+    written = new_plugin(args.name, args.kind, args.dir, package=args.package)
+    for path in written:
+        print(path)
+    folder = Path(args.dir)
+    if args.package:
+        print(f"next: pip install -e {folder / args.name} && pytest {folder / args.name}")
+    else:
+        sample = next(p for p in written if p.name.endswith("_sample.txt"))
+        print(f"next: labfric --plugins-dir {folder} read {sample}   and   pytest {folder}")
+    return 0
+
+
 COMMANDS = {"plugins": cmd_plugins, "read": cmd_read, "analyze": cmd_analyze, "run": cmd_run,
-            "demo": cmd_demo, "bench": cmd_bench}
+            "demo": cmd_demo, "bench": cmd_bench, "new-plugin": cmd_new_plugin}
 
 
 if __name__ == "__main__":

@@ -6,7 +6,7 @@ with a warning):
   2. installed packages that declare an entry point in the group ``labfric``;
   3. plugin directories: each ``--plugins-dir DIR`` (in the order given), then each folder of the
      environment variable ``LABFRIC_PLUGINS_DIR`` (a path list, ``os.pathsep``-separated). Every
-     ``*.py`` file in such a folder (not starting with ``_``) is one plugin module.
+     ``*.py`` file in such a folder (not starting with ``_`` or ``test_``, nor ``conftest.py``) is one plugin module.
 A plugin that fails to import, implements a hook that does not exist, or fails in its hook is
 skipped with a warning that names it; it never stops labfric.
 """
@@ -245,7 +245,8 @@ def build_registry(plugins_dirs: Iterable[str | Path] = (), entry_points: bool =
             warn(f"plugins directory {folder} does not exist; skipped")
             continue
         for file in sorted(folder.glob("*.py")):
-            if file.name.startswith("_"):
+            # a plugin's own tests may sit beside it: they are not plugins
+            if file.name.startswith(("_", "test_")) or file.name == "conftest.py":
                 continue
             origin = f"plugins directory {file}"
             try:
