@@ -106,6 +106,10 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--json", action="store_true", help="print results.json to stdout as well")
     rn.add_argument("--store", metavar="PATH", help="results store (SQLite file); default OUT/labfric-store.sqlite")
     rn.add_argument("--no-report", action="store_true", help="skip report.html and results.xlsx")
+    rn.add_argument("--jobs", type=int, metavar="N", help="processes for independent steps (default: the machine's "
+                                                          "cores; 1 = one after the other in this process)")
+    rn.add_argument("--scheduler", metavar="ADDRESS", help="run the steps on a Dask cluster: tcp://HOST:PORT, or "
+                                                           "'local' for an in-process cluster (labfric[cluster])")
 
     np_ = sub.add_parser("new-plugin", parents=[common], help="write a working one-file plugin with a sample and a test",
                          description="Write a reader or analysis plugin (NAME.py), a sample file it reads and a "
@@ -249,8 +253,13 @@ def cmd_analyze(args) -> int:
 def cmd_run(args) -> int:
     from labfric.runner import run_scene
 
+    if args.jobs is not None and args.jobs < 1:
+        from labfric.errors import UsageError
+
+        raise UsageError(f"--jobs {args.jobs}: expected 1 or more processes")
     outcome = run_scene(_registry(args), args.scene, out=args.out, only=args.only, plan_only=args.plan,
-                        store_path=args.store, report=not args.no_report, progress=not args.json)
+                        store_path=args.store, report=not args.no_report, progress=not args.json,
+                        jobs=args.jobs, scheduler=args.scheduler)
     if args.plan:
         print(outcome.plan_text())
         return 0

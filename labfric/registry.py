@@ -74,6 +74,8 @@ class Registry:
     analyses: dict[str, Entry] = field(default_factory=dict)
     origins: dict[str, str] = field(default_factory=dict)  # plugin name -> origin
     problems: list[str] = field(default_factory=list)
+    #: the plugin folders it loaded (--plugins-dir, LABFRIC_PLUGINS_DIR): worker processes load the same
+    plugin_dirs: list[str] = field(default_factory=list)
 
     # --- lookup -----------------------------------------------------------------------------------
     def reader(self, name: str):
@@ -240,6 +242,7 @@ def build_registry(plugins_dirs: Iterable[str | Path] = (), entry_points: bool =
                 continue
             add(obj, f"entrypoint:{ep.name}", origin)
 
+    reg.plugin_dirs = [str(f) for f in plugin_dirs(plugins_dirs)]
     for folder in plugin_dirs(plugins_dirs):
         if not folder.is_dir():
             warn(f"plugins directory {folder} does not exist; skipped")

@@ -12,7 +12,6 @@ from __future__ import annotations
 import json
 import sys
 import time
-import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -361,25 +360,25 @@ class _Progress:
 
 
 def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = None, plan_only: bool = False,
-              store_path: str | None = None, report: bool = True, progress: bool = True) -> Outcome:
-    from labfric.scene import load_scene
+              store_path: str | None = None, report: bool = True, progress: bool = True,
+              jobs: int | None = None, scheduler: str | None = None):
+    """Run a scene (a ``[sweep]`` scene runs every variant: ``run_sweep``). ``jobs``: processes for
+    independent steps (default: the machine's cores; 1 = in this process); ``scheduler``: a Dask
+    scheduler address (or 'local') instead of the local processes."""
+    from labfric.scene import read_scene_toml, scene_from_toml
     from labfric.store import ResultStore
 
-    scene = load_scene(scene_path)
+    raw = read_scene_toml(scene_path)
+    if raw.get("sweep"):
+        return run_sweep(reg, scene_path, raw, out=out, only=only, plan_only=plan_only, store_path=store_path,
+                         report=report, progress=progress, jobs=jobs, scheduler=scheduler)
+    scene = scene_from_toml(raw, scene_path)
     plan = plan_scene(reg, scene, only)
     out_dir = Path(out) if out else (scene.out_dir or Path("labfric-out"))
     store_file = Path(store_path) if store_path else (scene.store or out_dir / "labfric-store.sqlite")
     outcome = Outcome(plan=plan, store_path=store_file)
     if plan_only:
-        if store_file.exists():
-            store = ResultStore(store_file)
-            try:
-                for s in plan.steps:
-                    outcome.status[s.name] = "cached" if store.has(s.key) else "to run"
-            finally:
-                store.close()
-        else:
-            outcome.status = {s.name: "to run" for s in plan.steps}
+        _plan_status(store_file, [outcome])
         return outcome
 
     from labfric.fsutil import refuse_inputs
@@ -387,20 +386,11 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
     refuse_inputs([out_dir / n for n in ("report.html", "results.xlsx", "results.json")] + [store_file],
                   [i.file for i in scene.inputs] + [scene.path])
     store = ResultStore(store_file)
-    bar = _Progress(len(plan.steps), progress)
-    keys: dict[str, str] = {}
     try:
-        for s in plan.steps:
-            bar.step(s.name)
-            keys[s.name] = s.key
-            if isinstance(s, ReadStep):
-                _run_read(reg, store, s, outcome)
-            else:
-                _run_analysis(store, s, scene, outcome)
-            bar.advance()
+        execute_plans(reg, store, [(plan, scene, outcome)], jobs=jobs, scheduler=scheduler, progress=progress)
     finally:
-        bar.close()
         store.close()
+    keys = {s.name: s.key for s in plan.steps}
     outcome.results_json = _results_json(scene, plan, outcome, keys)
     from labfric.report import write_scene_outputs
 
@@ -408,69 +398,243 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
     return outcome
 
 
-def _run_read(reg, store, s: ReadStep, outcome: Outcome) -> None:
-    if s.error:
-        outcome.failed[s.name] = s.error
-        outcome.status[s.name] = "failed"
+def _plan_status(store_file: Path, outcomes: list[Outcome]) -> None:
+    from labfric.store import ResultStore
+
+    if not store_file.exists():
+        for o in outcomes:
+            o.status = {s.name: "to run" for s in o.plan.steps}
         return
-    cached = store.get_measurements(s.key)
-    if cached is not None:
-        outcome.measurements[s.input_id] = cached
-        outcome.cached_reads.append(s.name)
-        outcome.status[s.name] = "cached"
-        return
+    store = ResultStore(store_file)
     try:
-        measurements = reg.read(s.path, reader=s.reader, options=s.options)
-    except LabfricError as exc:
-        outcome.failed[s.name] = str(exc)
-        outcome.status[s.name] = "failed"
-        return
-    store.put_measurements(s.key, s.name, s.reader, s.reader_version, measurements)
-    outcome.measurements[s.input_id] = measurements
-    outcome.executed_reads.append(s.name)
-    outcome.status[s.name] = "executed"
+        for o in outcomes:
+            for s in o.plan.steps:
+                o.status[s.name] = "cached" if store.has(s.key) else "to run"
+    finally:
+        store.close()
 
 
-def _run_analysis(store, s: AnalysisStep, scene, outcome: Outcome) -> None:
-    blocked = [d for d in s.reads + list(s.upstream.values()) if d in outcome.failed or
-               outcome.status.get(d) == "skipped"]
+# --- executing plans -----------------------------------------------------------------------------
+
+def _deps(s) -> list[str]:
+    return [] if isinstance(s, ReadStep) else s.reads + list(s.upstream.values())
+
+
+def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int | None = None,
+                  scheduler: str | None = None, progress: bool = True) -> None:
+    """Compute the steps of one or several plans (the variants of a sweep) into their outcomes.
+    A step runs once the steps it depends on are done; the same key in several plans is computed
+    once; independent steps run at the same time on the executor (``labfric.executor``)."""
+    from labfric.executor import Answer, PluginSpec, make_executor, seed_registry
+
+    spec = PluginSpec(dirs=tuple(str(d) for d in getattr(reg, "plugin_dirs", ())))
+    seed_registry(spec, reg)  # this process and the children it forks use the registry as built
+    executor = make_executor(jobs, scheduler)
+    bar = _Progress(sum(len(plan.steps) for plan, _, _ in runs), progress)
+    pending = [(i, s) for i, (plan, _, _) in enumerate(runs) for s in plan.steps]
+    done: set[tuple[int, str]] = set()
+    running: dict[str, tuple[Any, list[tuple[int, Any]]]] = {}
+    try:
+        while pending or running:
+            progressed = True
+            while progressed:
+                progressed, waiting = False, []
+                for i, s in pending:
+                    if not all((i, d) in done for d in _deps(s)):
+                        waiting.append((i, s))
+                        continue
+                    progressed = True
+                    if s.key in running:  # the same computation for another variant
+                        running[s.key][1].append((i, s))
+                        continue
+                    _, scene, outcome = runs[i]
+                    bar.step(s.name)
+                    job = _begin_step(store, s, scene, outcome, spec)
+                    if job is None:
+                        done.add((i, s.name))
+                        bar.advance()
+                    else:
+                        running[s.key] = (executor.submit(job), [(i, s)])
+                pending = waiting
+            if not running:
+                continue
+            by_future = {id(future): key for key, (future, _) in running.items()}
+            for future in executor.wait_any([future for future, _ in running.values()]):
+                key = by_future[id(future)]
+                _, waiters = running.pop(key)
+                try:
+                    answer = future.result()
+                except Exception as exc:  # a worker process died (killed, out of memory) or was lost
+                    answer = Answer(False, error=f"the worker computing it was lost: {type(exc).__name__}: {exc}")
+                for n, (i, s) in enumerate(waiters):
+                    _finish_step(store, s, runs[i][2], answer, store_it=n == 0)
+                    done.add((i, s.name))
+                    bar.advance()
+    finally:
+        executor.close()
+        bar.close()
+    for plan, _, outcome in runs:
+        _in_plan_order(plan, outcome)
+
+
+def _in_plan_order(plan: Plan, outcome: Outcome) -> None:
+    """Steps finish in any order on several processes; what is reported follows the plan, so that
+    two runs of one scene give the same results.json whatever finished first."""
+    rank = {s.name: i for i, s in enumerate(plan.steps)}
+    for attr in ("executed", "cached", "executed_reads", "cached_reads"):
+        getattr(outcome, attr).sort(key=lambda name: rank.get(name, len(rank)))
+    outcome.failed = dict(sorted(outcome.failed.items(), key=lambda kv: rank.get(kv[0], len(rank))))
+    outcome.results = dict(sorted(outcome.results.items(), key=lambda kv: rank.get(kv[0], len(rank))))
+    reads = {s.input_id: i for i, s in enumerate(plan.steps) if isinstance(s, ReadStep)}
+    outcome.measurements = dict(sorted(outcome.measurements.items(), key=lambda kv: reads.get(kv[0], len(reads))))
+
+
+def _begin_step(store, s, scene, outcome: Outcome, spec):
+    """Record a step that needs no computation (failed read, blocked, stored) and return None, or
+    return the ``Job`` that computes it."""
+    from labfric.executor import Job
+
+    if isinstance(s, ReadStep):
+        if s.error:
+            outcome.failed[s.name] = s.error
+            outcome.status[s.name] = "failed"
+            return None
+        cached = store.get_measurements(s.key)
+        if cached is not None:
+            outcome.measurements[s.input_id] = cached
+            outcome.cached_reads.append(s.name)
+            outcome.status[s.name] = "cached"
+            return None
+        return Job(kind="read", name=s.name, plugins=spec, reader=s.reader, path=str(s.path), options=s.options)
+    blocked = [d for d in _deps(s) if d in outcome.failed or outcome.status.get(d) == "skipped"]
     if blocked:
         outcome.failed[s.name] = f"skipped: needs {', '.join(blocked)}, which failed"
         outcome.status[s.name] = "skipped"
-        return
+        return None
     cached = store.get_result(s.key)
     if cached is not None:
         outcome.results[s.name] = cached
         outcome.cached.append(s.name)
         outcome.status[s.name] = "cached"
-        return
-    measurements = [m for r in s.reads for m in outcome.measurements.get(r.split(":", 1)[1], [])
-                    if s.analysis.accepts(m.kind)]
+        return None
+    measurements = _step_measurements(s, outcome)
+    if s.analysis.min_inputs and len(measurements) < s.analysis.min_inputs:
+        outcome.failed[s.name] = str(InputError(
+            f"step {s.name}: analysis {s.analysis.name} needs at least {s.analysis.min_inputs} "
+            f"measurement(s) of {', '.join(s.analysis.inputs)}, got {len(measurements)}", scene.path))
+        outcome.status[s.name] = "failed"
+        return None
     results = {r: outcome.results[st] for r, st in s.upstream.items()}
-    t0 = time.perf_counter()
-    try:
-        if s.analysis.min_inputs and len(measurements) < s.analysis.min_inputs:
-            raise InputError(f"step {s.name}: analysis {s.analysis.name} needs at least {s.analysis.min_inputs} "
-                             f"measurement(s) of {', '.join(s.analysis.inputs)}, got {len(measurements)}", scene.path)
-        result = _call(s.analysis, Inputs(measurements=measurements, results=results, scene=scene.context), s.params)
-    except LabfricError as exc:
-        outcome.failed[s.name] = str(exc)
-        outcome.status[s.name] = "failed"
-        return
-    except Exception as exc:  # an analysis bug must not lose the other steps' results
-        import os
+    return Job(kind="analysis", name=s.name, plugins=spec, analysis=s.analysis.name, params=s.params,
+               measurements=measurements, results=results, scene=scene.context)
 
-        if os.environ.get("LABFRIC_DEBUG"):
-            traceback.print_exc()
-        outcome.failed[s.name] = f"internal error in {s.analysis.name}: {type(exc).__name__}: {exc}"
+
+def _step_measurements(s: AnalysisStep, outcome: Outcome) -> list:
+    return [m for r in s.reads for m in outcome.measurements.get(r.split(":", 1)[1], [])
+            if s.analysis.accepts(m.kind)]
+
+
+def _finish_step(store, s, outcome: Outcome, answer, store_it: bool = True) -> None:
+    """Record a computed step (storing it once, for the first plan that asked for it)."""
+    if not answer.ok:
+        outcome.failed[s.name] = answer.error
         outcome.status[s.name] = "failed"
         return
-    result.info = _info(s.analysis, s.params, measurements, time.perf_counter() - t0)
-    result.info["step"] = s.name
-    store.put_result(s.key, s.name, s.analysis.name, s.analysis.version, result)
+    if isinstance(s, ReadStep):
+        if store_it:
+            store.put_measurements(s.key, s.name, s.reader, s.reader_version, answer.value)
+        outcome.measurements[s.input_id] = answer.value
+        (outcome.executed_reads if store_it else outcome.cached_reads).append(s.name)
+        outcome.status[s.name] = "executed" if store_it else "cached"
+        return
+    result = answer.value
+    if store_it:
+        result.info = _info(s.analysis, s.params, _step_measurements(s, outcome), answer.seconds)
+        result.info["step"] = s.name
+        store.put_result(s.key, s.name, s.analysis.name, s.analysis.version, result)
     outcome.results[s.name] = result
-    outcome.executed.append(s.name)
-    outcome.status[s.name] = "executed"
+    # another variant's identical step (same key) reuses the stored result, as a later run would
+    (outcome.executed if store_it else outcome.cached).append(s.name)
+    outcome.status[s.name] = "executed" if store_it else "cached"
+
+
+# --- sweeps --------------------------------------------------------------------------------------
+
+@dataclass
+class SweepOutcome:
+    """The variants of a sweep scene, each with its own ``Outcome``; one store, one report."""
+
+    variants: list                  # labfric.sweep.Variant
+    outcomes: list[Outcome]
+    store_path: Path | None = None
+    results_json: dict[str, Any] = field(default_factory=dict)
+    written: list[Path] = field(default_factory=list)
+
+    @property
+    def executed(self) -> list[str]:
+        return [f"{v.name}: {s}" for v, o in zip(self.variants, self.outcomes) for s in o.executed]
+
+    @property
+    def cached(self) -> list[str]:
+        return [f"{v.name}: {s}" for v, o in zip(self.variants, self.outcomes) for s in o.cached]
+
+    @property
+    def failed(self) -> dict[str, str]:
+        return {f"{v.name}: {k}": e for v, o in zip(self.variants, self.outcomes) for k, e in o.failed.items()}
+
+    def plan_text(self) -> str:
+        return "\n\n".join(f"variant {v.name}\n{o.plan_text()}" for v, o in zip(self.variants, self.outcomes))
+
+
+def run_sweep(reg, scene_path, raw: dict[str, Any], out: str | None = None, only: list[str] | None = None,
+              plan_only: bool = False, store_path: str | None = None, report: bool = True, progress: bool = True,
+              jobs: int | None = None, scheduler: str | None = None) -> SweepOutcome:
+    """Every variant of a ``[sweep]`` scene (``labfric.sweep``) in one store: a step that is the
+    same in several variants is computed once; the steps of all variants share the executor."""
+    from labfric.store import ResultStore
+    from labfric.sweep import expand_sweep, sweep_settings
+
+    path = Path(scene_path)
+    variants = expand_sweep(raw, path)
+    first = variants[0].scene
+    plans = [plan_scene(reg, v.scene, only) for v in variants]
+    out_dir = Path(out) if out else (first.out_dir or Path("labfric-out"))
+    store_file = Path(store_path) if store_path else (first.store or out_dir / "labfric-store.sqlite")
+    outcomes = [Outcome(plan=p, store_path=store_file) for p in plans]
+    sweep = SweepOutcome(variants=variants, outcomes=outcomes, store_path=store_file)
+    if plan_only:
+        _plan_status(store_file, outcomes)
+        return sweep
+
+    from labfric.fsutil import refuse_inputs
+
+    inputs = sorted({str(i.file) for v in variants for i in v.scene.inputs} | {str(path)})
+    refuse_inputs([out_dir / n for n in ("report.html", "results.xlsx", "results.json")] + [store_file], inputs)
+    store = ResultStore(store_file)
+    try:
+        execute_plans(reg, store, [(p, v.scene, o) for p, v, o in zip(plans, variants, outcomes)],
+                      jobs=jobs, scheduler=scheduler, progress=progress)
+    finally:
+        store.close()
+    mode, settings = sweep_settings(raw, path)
+    computed = {s.key for p, o in zip(plans, outcomes) for s in p.steps if o.status.get(s.name) == "executed"}
+    sweep.results_json = jsonable({
+        "labfric_version": __version__,
+        "scene": {"name": first.name.split(" [", 1)[0], "file": str(path)},
+        "sweep": {"mode": mode, "settings": settings, "variants": len(variants),
+                  "steps_computed": len(computed),
+                  "steps_in_variants": sum(len(p.steps) for p in plans)},
+        "store": str(store_file),
+        "failed_steps": [{"variant": v.name, "step": k, "error": e}
+                         for v, o in zip(variants, outcomes) for k, e in o.failed.items()],
+        "variants": [{"name": v.name, "settings": v.settings,
+                      **_results_json(v.scene, p, o, {s.name: s.key for s in p.steps})}
+                     for v, p, o in zip(variants, plans, outcomes)],
+    })
+    from labfric.sweep_report import write_sweep_outputs
+
+    sweep.written = write_sweep_outputs(out_dir, sweep, reg, report=report)
+    return sweep
 
 
 def _results_json(scene, plan: Plan, outcome: Outcome, keys: dict[str, str]) -> dict[str, Any]:

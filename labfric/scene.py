@@ -39,7 +39,7 @@ from typing import Any
 
 from labfric.errors import InputError
 
-_TOP_KEYS = {"scene", "material", "substrate", "conditions", "inputs", "steps", "outputs"}
+_TOP_KEYS = {"scene", "material", "substrate", "conditions", "inputs", "steps", "outputs", "sweep"}
 
 
 @dataclass
@@ -87,16 +87,29 @@ class Scene:
         raise InputError(f"no input with id {input_id!r} (inputs: {', '.join(i.id for i in self.inputs)})", self.path)
 
 
-def load_scene(path: str | Path) -> Scene:
+def read_scene_toml(path: str | Path) -> dict[str, Any]:
+    """The scene file's TOML as a dict (InputError for a missing or malformed file)."""
     path = Path(path)
     if not path.is_file():
         raise InputError("no such scene file", path)
     try:
-        raw = tomllib.loads(path.read_text(encoding="utf-8-sig"))
+        return tomllib.loads(path.read_text(encoding="utf-8-sig"))
     except UnicodeDecodeError:
         raise InputError("scene file is not UTF-8 text", path) from None
     except tomllib.TOMLDecodeError as exc:
         raise InputError(f"not valid TOML: {exc}", path) from None
+
+
+def load_scene(path: str | Path) -> Scene:
+    """The scene of a file (its ``[sweep]``, if any, not applied: ``labfric.sweep`` makes the
+    variants, and ``labfric.runner.run_scene`` runs them)."""
+    path = Path(path)
+    return scene_from_toml(read_scene_toml(path), path)
+
+
+def scene_from_toml(raw: dict[str, Any], path: str | Path) -> Scene:
+    """The scene of a TOML dict read from ``path`` (which anchors its relative file names)."""
+    path = Path(path)
     unknown = set(raw) - _TOP_KEYS
     if unknown:
         raise InputError(f"unknown section(s) {', '.join(sorted(unknown))} (expected {', '.join(sorted(_TOP_KEYS))})", path)

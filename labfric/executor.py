@@ -1,0 +1,305 @@
+"""Where a scene's steps are computed: in this process, on the local cores, or on a Dask cluster.
+
+The runner decides what to compute (the plan, the store's cache, what a failed step blocks) and
+hands each computation to an executor as a ``Job``: a plain, picklable description of one read
+(a reader, a file, its options) or one analysis (its name, parameters, measurements, upstream
+results and the scene's tables). ``compute(job)`` is the one function every backend runs; it
+returns an ``Answer`` and never raises for a user error or an analysis bug (the message travels
+back instead), so one failing step never loses the others.
+
+Backends (``make_executor``):
+- ``serial``: in this process, one step after the other.
+- ``local``: a process pool on this machine's cores (``jobs`` processes; the children inherit the
+  parent's registry where the platform forks, and die with the parent).
+- ``dask``: a ``distributed`` cluster (``tcp://HOST:PORT``, or ``local`` for an in-process
+  LocalCluster). Jobs travel by content: a read carries the file's bytes (and those of the files
+  it depends on), every job carries the text of the ``--plugins-dir`` plugins, so the workers need
+  not see the client's files. Results come back to the client, which writes its store.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import os
+import sys
+import tempfile
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+__all__ = ["Job", "Answer", "PluginSpec", "compute", "make_executor", "SerialExecutor", "PoolExecutor",
+           "DaskExecutor"]
+
+
+@dataclass(frozen=True)
+class PluginSpec:
+    """The plugin folders a worker's registry loads; ``files`` (name, text) when they travel by
+    content (Dask), in which case ``dirs`` are the client's folders, for messages only."""
+
+    dirs: tuple[str, ...] = ()
+    files: tuple[tuple[str, str], ...] | None = None
+
+    @property
+    def key(self) -> str:
+        h = hashlib.sha256(repr((self.dirs if self.files is None else (), self.files)).encode())
+        return h.hexdigest()
+
+    def portable(self) -> "PluginSpec":
+        files = []
+        for d in self.dirs:
+            folder = Path(d)
+            if folder.is_dir():
+                for f in sorted(folder.glob("*.py")):
+                    if not f.name.startswith(("_", "test_")) and f.name != "conftest.py":
+                        files.append((f.name, f.read_text(encoding="utf-8")))
+        return PluginSpec(dirs=self.dirs, files=tuple(files))
+
+
+@dataclass
+class Job:
+    kind: str                               # "read" or "analysis"
+    name: str                               # the step's name, for messages
+    plugins: PluginSpec = field(default_factory=PluginSpec)
+    # read
+    reader: str = ""
+    path: str = ""
+    options: dict[str, str] = field(default_factory=dict)
+    content: bytes | None = None            # the file's bytes when it travels by content
+    dependencies: tuple[tuple[str, bytes], ...] = ()   # (name, bytes) of files beside it
+    # analysis
+    analysis: str = ""
+    params: dict[str, Any] = field(default_factory=dict)
+    measurements: list = field(default_factory=list)
+    results: dict[str, Any] = field(default_factory=dict)
+    scene: dict[str, Any] = field(default_factory=dict)
+
+    def portable(self) -> "Job":
+        """The same job with everything it reads carried by content."""
+        if self.kind != "read" or self.content is not None:
+            return Job(**{**self.__dict__, "plugins": self.plugins.portable()})
+        path = Path(self.path)
+        if path.is_dir():
+            raise ValueError(f"{path}: a folder input cannot travel to a cluster by content yet")
+        deps = []
+        try:
+            reader = _registry(self.plugins).reader(self.reader)
+            for dep in reader.dependencies(path, **self.options):
+                dep = Path(dep)
+                if dep.is_file() and dep.parent == path.parent:
+                    deps.append((dep.name, dep.read_bytes()))
+        except Exception:  # a reader's dependency lookup must not stop the run
+            pass
+        return Job(**{**self.__dict__, "plugins": self.plugins.portable(), "content": path.read_bytes(),
+                      "dependencies": tuple(deps)})
+
+
+@dataclass
+class Answer:
+    ok: bool
+    value: Any = None            # list[Measurement] (read) or Result (analysis)
+    error: str = ""              # the one-line message when not ok
+    seconds: float = 0.0
+
+
+# --- the worker side -----------------------------------------------------------------------------
+
+_REGISTRIES: dict[str, Any] = {}
+
+
+def seed_registry(spec: PluginSpec, registry) -> None:
+    """Make ``registry`` the one for ``spec`` in this process (and in children it forks)."""
+    _REGISTRIES[spec.key] = registry
+
+
+def _registry(spec: PluginSpec):
+    reg = _REGISTRIES.get(spec.key)
+    if reg is None:
+        import warnings
+
+        from labfric.registry import build_registry
+
+        dirs = list(spec.dirs)
+        if spec.files is not None:
+            folder = Path(tempfile.mkdtemp(prefix="labfric-plugins-"))
+            for name, text in spec.files:
+                (folder / name).write_text(text, encoding="utf-8")
+            dirs = [str(folder)]
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            reg = build_registry(plugins_dirs=dirs)
+        _REGISTRIES[spec.key] = reg
+    return reg
+
+
+def compute(job: Job) -> Answer:
+    """Run one job; user errors and analysis bugs come back as a message, never as an exception."""
+    from labfric.errors import LabfricError
+
+    t0 = time.perf_counter()
+    try:
+        reg = _registry(job.plugins)
+        if job.kind == "read":
+            value = _read(reg, job)
+        else:
+            value = _analyse(reg, job)
+    except LabfricError as exc:
+        return Answer(False, error=str(exc), seconds=time.perf_counter() - t0)
+    except Exception as exc:  # an analysis bug must not lose the other steps' results
+        if os.environ.get("LABFRIC_DEBUG"):
+            traceback.print_exc()
+        what = job.analysis if job.kind == "analysis" else f"reader {job.reader}"
+        return Answer(False, error=f"internal error in {what}: {type(exc).__name__}: {exc}",
+                      seconds=time.perf_counter() - t0)
+    return Answer(True, value=value, seconds=time.perf_counter() - t0)
+
+
+def _read(reg, job: Job):
+    if job.content is None:
+        return reg.read(Path(job.path), reader=job.reader, options=job.options)
+    with tempfile.TemporaryDirectory(prefix="labfric-input-") as tmp:
+        path = Path(tmp) / Path(job.path).name
+        path.write_bytes(job.content)
+        for name, data in job.dependencies:
+            (Path(tmp) / name).write_bytes(data)
+        measurements = reg.read(path, reader=job.reader, options=job.options)
+    for m in measurements:  # the provenance names the client's file, not the worker's copy
+        if m.provenance is not None:
+            m.provenance.path = job.path
+    return measurements
+
+
+def _analyse(reg, job: Job):
+    from labfric.analysis import Inputs, Result
+    from labfric.errors import LabfricError
+    from labfric.measurement import jsonable
+
+    analysis = reg.analysis(job.analysis)
+    result = analysis.function(Inputs(measurements=job.measurements, results=job.results, scene=job.scene),
+                               job.params)
+    if not isinstance(result, Result):
+        raise LabfricError(f"analysis {analysis.name} returned {type(result).__name__}, not a Result")
+    # the same plain JSON whether fresh or from the store (NaN -> None, arrays -> lists)
+    result.data = jsonable(result.data)
+    return result
+
+
+# --- the backends --------------------------------------------------------------------------------
+
+class _Done:
+    """A finished future (the serial backend's)."""
+
+    def __init__(self, answer: Answer):
+        self._answer = answer
+
+    def result(self) -> Answer:
+        return self._answer
+
+
+class SerialExecutor:
+    name = "serial"
+    workers = 1
+
+    def submit(self, job: Job):
+        return _Done(compute(job))
+
+    def wait_any(self, futures: list) -> list:
+        return list(futures)
+
+    def close(self) -> None:
+        pass
+
+
+def _worker_init() -> None:
+    """A pool worker dies with its parent (Linux), so a killed run leaves no processes behind."""
+    if sys.platform.startswith("linux"):
+        import ctypes
+        import signal
+
+        try:
+            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
+        except Exception:
+            pass
+
+
+class PoolExecutor:
+    """A process pool, started at the first job (a run whose steps are all stored starts none)."""
+
+    name = "local"
+
+    def __init__(self, workers: int):
+        self.workers = max(1, int(workers))
+        self._pool = None
+
+    def submit(self, job: Job):
+        if self._pool is None:
+            import multiprocessing as mp
+            from concurrent.futures import ProcessPoolExecutor
+
+            method = "fork" if sys.platform.startswith("linux") else "spawn"
+            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context(method),
+                                             initializer=_worker_init)
+        return self._pool.submit(compute, job)
+
+    def wait_any(self, futures: list) -> list:
+        from concurrent.futures import FIRST_COMPLETED, wait
+
+        done, _ = wait(futures, return_when=FIRST_COMPLETED)
+        return list(done)
+
+    def close(self) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=True, cancel_futures=True)
+            self._pool = None
+
+
+class DaskExecutor:
+    """Jobs on a ``distributed`` cluster; ``address`` 'local' starts an in-process LocalCluster."""
+
+    name = "dask"
+
+    def __init__(self, address: str, workers: int = 2):
+        from labfric.errors import UsageError
+
+        try:
+            from distributed import Client, LocalCluster
+        except ImportError:
+            raise UsageError("--scheduler needs Dask: pip install 'labfric[cluster]'") from None
+        self._cluster = None
+        try:
+            if address == "local":
+                self._cluster = LocalCluster(n_workers=max(1, workers), threads_per_worker=1, processes=False,
+                                             dashboard_address=None)
+                self._client = Client(self._cluster)
+            else:
+                self._client = Client(address, timeout=15)
+        except (OSError, TimeoutError) as exc:
+            if self._cluster is not None:
+                self._cluster.close()
+            raise UsageError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
+        self.workers = max(1, len(self._client.scheduler_info().get("workers", {})) or workers)
+
+    def submit(self, job: Job):
+        return self._client.submit(compute, job.portable(), pure=False)
+
+    def wait_any(self, futures: list) -> list:
+        from distributed import wait
+
+        done, _ = wait(futures, return_when="FIRST_COMPLETED")
+        return list(done)
+
+    def close(self) -> None:
+        self._client.close()
+        if self._cluster is not None:
+            self._cluster.close()
+
+
+def make_executor(jobs: int | None = None, scheduler: str | None = None):
+    """The backend for ``--jobs`` / ``--scheduler``: Dask when a scheduler is named, else a local
+    pool of ``jobs`` processes (default: the machine's cores), serial for one."""
+    if scheduler:
+        return DaskExecutor(scheduler, workers=jobs or 2)
+    if jobs is None:
+        jobs = os.cpu_count() or 1
+    return PoolExecutor(jobs) if jobs > 1 else SerialExecutor()

@@ -1,0 +1,210 @@
+"""The outputs of a sweep: ``results.json`` (every variant's results), ``report.html`` and
+``results.xlsx`` comparing the variants.
+
+For every step the variants share, one table (a row per variant: its settings, then the step's
+key numbers) and plots of each key number against the swept setting, one curve per combination
+of the other settings (mu_hys against pressure, one curve per compound). Key numbers are the
+result's numeric scalars (and those one table deep, such as ``wlf.C1``) and, for results over
+speeds, the per-speed values (``mu_hys @ 0.01 m/s``).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from html import escape
+from pathlib import Path
+from typing import Any
+
+__all__ = ["key_values", "comparison_tables", "write_sweep_outputs"]
+
+MAX_KEYS_PER_STEP = 16
+MAX_PLOTS_PER_STEP = 6
+_PER_SPEED_LIMIT = 16
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(float(v))
+
+
+def _skip(key: str) -> bool:
+    k = key.lower()
+    return "time_s" in k or k.endswith("version") or k.startswith("_") or k in ("seed", "index")
+
+
+def key_values(data: dict[str, Any]) -> dict[str, float]:
+    """The numbers of a result worth comparing across variants (see the module docstring): the
+    per-speed values first (friction coefficients before the rest), then the scalars."""
+    per_speed: dict[str, float] = {}
+    speeds = data.get("speeds_m_s")
+    if isinstance(speeds, list) and 0 < len(speeds) <= _PER_SPEED_LIMIT:
+        lists = [k for k, v in data.items() if k != "speeds_m_s" and not _skip(k) and isinstance(v, list)
+                 and len(v) == len(speeds) and all(_is_number(x) for x in v)]
+        lists.sort(key=lambda k: not k.startswith("mu"))  # stable: file order within each group
+        for key in lists:
+            for v, x in zip(speeds, data[key]):
+                per_speed[f"{key} @ {float(v):g} m/s"] = float(x)
+    scalars: dict[str, float] = {}
+    for key, value in data.items():
+        if _skip(key):
+            continue
+        if _is_number(value):
+            scalars[key] = float(value)
+        elif isinstance(value, dict):
+            for sub, v in value.items():
+                if _is_number(v) and not _skip(sub):
+                    scalars[f"{key}.{sub}"] = float(v)
+    return {**per_speed, **scalars}
+
+
+def comparison_tables(sweep) -> dict[str, Any]:
+    """{step: DataFrame} with a row per variant (settings, then key numbers)."""
+    import pandas as pd
+
+    steps: list[str] = []
+    for o in sweep.outcomes:
+        for name in o.results:
+            if name not in steps:
+                steps.append(name)
+    tables = {}
+    for step in steps:
+        rows, keys = [], []
+        for v, o in zip(sweep.variants, sweep.outcomes):
+            result = o.results.get(step)
+            values = key_values(result.data) if result is not None else {}
+            for k in values:
+                if k not in keys:
+                    keys.append(k)
+            rows.append((v, o.status.get(step, ""), values))
+        keys = keys[:MAX_KEYS_PER_STEP]
+        records = []
+        for v, status, values in rows:
+            rec = {"variant": v.name, **{k: v.settings[k] for k in v.settings}, "status": status}
+            rec.update({k: values.get(k) for k in keys})
+            records.append(rec)
+        tables[step] = pd.DataFrame(records)
+    return tables
+
+
+def _numeric_setting(sweep) -> str | None:
+    settings = sweep.variants[0].settings
+    for key in settings:
+        values = {v.settings[key] for v in sweep.variants}
+        if len(values) > 1 and all(_is_number(x) for x in values):
+            return key
+    return None
+
+
+def _plots(sweep, step: str, table) -> list[tuple[str, Any]]:
+    from labfric.figures import new_figure
+
+    x_key = _numeric_setting(sweep)
+    if x_key is None:
+        return []
+    others = [k for k in sweep.variants[0].settings if k != x_key]
+    value_columns = [c for c in table.columns if c not in ("variant", "status") and c not in sweep.variants[0].settings]
+    figures = []
+    for column in value_columns[:MAX_PLOTS_PER_STEP]:
+        if table[column].isna().all():
+            continue
+        fig, ax = new_figure(5.6, 3.4)
+        groups = table.groupby([table[k].astype(str) for k in others], sort=False) if others else [("", table)]
+        for label, group in groups:
+            group = group.sort_values(x_key)
+            name = ", ".join(f"{k.rsplit('.', 1)[-1]}={g}" for k, g in
+                             zip(others, label if isinstance(label, tuple) else (label,))) if others else step
+            ax.plot(group[x_key], group[column], "o-", label=name)
+        ax.set_xlabel(x_key)
+        ax.set_ylabel(column)
+        if len(table) > 1 and (table[x_key] > 0).all() and table[x_key].max() / table[x_key].min() >= 100:
+            ax.set_xscale("log")
+        ax.legend(fontsize=8)
+        ax.grid(alpha=0.3)
+        figures.append((f"{step}: {column} against {x_key}", fig))
+    return figures
+
+
+def _html(sweep, tables: dict[str, Any]) -> str:
+    from labfric import __version__
+    from labfric.figures import to_svg
+    from labfric.report import CSS, html_table
+
+    import pandas as pd
+
+    info = sweep.results_json["sweep"]
+    name = sweep.results_json["scene"]["name"]
+    variants = pd.DataFrame([{"variant": v.name, **v.settings} for v in sweep.variants])
+    parts = [f"<header><h1>{escape(name)}: sweep of {len(sweep.variants)} variants</h1>"
+             f"<p>labfric {escape(__version__)} · {info['steps_computed']} steps computed for "
+             f"{info['steps_in_variants']} steps in all variants (shared steps once) · mode {escape(info['mode'])}</p>"
+             "</header>", "<nav><ul>" + "".join(f"<li><a href='#{escape(s)}'>{escape(s)}</a></li>" for s in tables)
+             + "</ul></nav>", "<main>",
+             f"<section id='variants'><h2>Variants</h2>{html_table(variants, max_rows=500)}"]
+    failed = sweep.results_json.get("failed_steps") or []
+    if failed:
+        items = "".join(f"<li class='failed'>{escape(f['variant'])}: {escape(f['step'])}: {escape(f['error'])}</li>"
+                        for f in failed)
+        parts.append(f"<h3>Failed steps</h3><ul>{items}</ul>")
+    parts.append("</section>")
+    for step, table in tables.items():
+        figures = "".join(f"<figure><div class='svgwrap'>{to_svg(fig)}</div><figcaption>{escape(cap)}</figcaption></figure>"
+                          for cap, fig in _plots(sweep, step, table))
+        parts.append(f"<section id='{escape(step)}'><h2>{escape(step)}</h2>"
+                     f"<div style='overflow-x:auto'>{html_table(table, max_rows=500)}</div>{figures}</section>")
+    parts.append("</main>")
+    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{escape(name)} sweep</title>"
+            f"<style>{CSS}</style></head><body>{''.join(parts)}</body></html>")
+
+
+def _xlsx(path: Path, sweep, tables: dict[str, Any]) -> None:
+    from openpyxl import Workbook
+
+    from labfric.fsutil import atomic_path
+
+    wb = Workbook(write_only=True)
+    used: set[str] = set()
+
+    def sheet(title: str):
+        base = "".join(c for c in title if c not in "[]:*?/\\")[:31] or "sheet"
+        name, n = base, 2
+        while name.lower() in used:
+            suffix = f" ({n})"
+            name, n = base[:31 - len(suffix)] + suffix, n + 1
+        used.add(name.lower())
+        return wb.create_sheet(name)
+
+    ws = sheet("variants")
+    keys = list(sweep.variants[0].settings)
+    ws.append(["variant", *keys, "failed steps"])
+    for v, o in zip(sweep.variants, sweep.outcomes):
+        ws.append([v.name, *[_cell(v.settings[k]) for k in keys], len(o.failed)])
+    for step, table in tables.items():
+        ws = sheet(step)
+        ws.append([str(c) for c in table.columns])
+        for rec in table.itertuples(index=False):
+            ws.append([_cell(x) for x in rec])
+    with atomic_path(path) as tmp:
+        wb.save(tmp)
+
+
+def _cell(v: Any) -> Any:
+    if v is None or (isinstance(v, float) and not math.isfinite(v)):
+        return None
+    if isinstance(v, (int, float, str, bool)):
+        return v
+    return json.dumps(v) if isinstance(v, (list, dict)) else str(v)
+
+
+def write_sweep_outputs(out_dir: Path, sweep, reg, report: bool = True) -> list[Path]:
+    from labfric.fsutil import write_text
+
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    written = []
+    if report:
+        tables = comparison_tables(sweep)
+        written.append(write_text(out_dir / "report.html", _html(sweep, tables)))
+        _xlsx(out_dir / "results.xlsx", sweep, tables)
+        written.append(out_dir / "results.xlsx")
+    written.append(write_text(out_dir / "results.json", json.dumps(sweep.results_json, indent=2, ensure_ascii=False)))
+    return written
