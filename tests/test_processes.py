@@ -1,0 +1,69 @@
+"""Worker processes end with their parent, even one killed with SIGKILL."""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import pytest
+
+pytestmark = pytest.mark.skipif(os.name != "posix", reason="the parent watch is POSIX")
+
+_PARENT = textwrap.dedent("""
+    import os, sys, time
+    from labfric.processes import worker_pool
+
+    def busy(_):
+        if _ == 0:
+            return os.getpid()
+        t = time.time()
+        while time.time() - t < 120:  # a pure-Python loop, as a solver would be busy
+            pass
+
+    pool = worker_pool(2)
+    pids = set()
+    while len(pids) < 2:  # make both workers answer
+        pids |= set(pool.map(busy, [0, 0]))
+    futures = [pool.submit(busy, 1) for _ in range(2)]
+    print(" ".join(map(str, sorted(pids))), flush=True)
+    time.sleep(300)
+""")
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().split(") ", 1)[1][0] != "Z"
+    except FileNotFoundError:
+        return False
+    except OSError:
+        try:
+            os.kill(pid, 0)
+        except ProcessLookupError:
+            return False
+        return True
+
+
+def test_workers_die_when_their_parent_is_killed():
+    parent = subprocess.Popen([sys.executable, "-c", _PARENT], stdout=subprocess.PIPE, text=True)
+    try:
+        pids = [int(p) for p in parent.stdout.readline().split()]
+        assert len(pids) == 2 and all(_alive(p) for p in pids)
+        time.sleep(0.5)  # both busy now
+        parent.send_signal(signal.SIGKILL)
+        parent.wait(timeout=10)
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline and any(_alive(p) for p in pids):
+            time.sleep(0.05)
+        left = [p for p in pids if _alive(p)]
+        assert not left, f"workers {left} outlived their parent by 5 s"
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+        for p in locals().get("pids", []):
+            if _alive(p):
+                os.kill(p, signal.SIGKILL)
