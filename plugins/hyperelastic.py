@@ -89,7 +89,8 @@ def prepare(measurements, params: dict, warnings: list) -> list[tuple[object, hm
         try:
             curve = hm.middle_line(mode, strain[good], stress[good], None if cycle is None else cycle[good],
                                    cycle_in_step=params["cycle"], amplitude_step=params["amplitude_step"],
-                                   max_strain=strain_limit(mode, params), n_points=params["n_points"])
+                                   max_strain=strain_limit(mode, params), n_points=params["n_points"],
+                                   permanent_set=params.get("permanent_set") or "remove")
         except ValueError as exc:
             raise InputError(str(exc) if m.provenance else f"{m.label}: {exc}",
                              m.provenance.path if m.provenance else None) from None
@@ -312,6 +313,9 @@ ANALYSIS = Analysis(
                   "stability is checked (and enforced with drucker=true), in every mode", type="floats"),
         Parameter("ogden_terms", 2, "", "number of Ogden terms (model=ogden)", type="int"),
         Parameter("n_points", 60, "", "points of each middle line", type="int"),
+        Parameter("permanent_set", "remove", "", "a cycle slack at its low-strain end (a permanent set): 'remove' "
+                  "fits the set state (strain and stress referred to the set length), 'keep' fits it as measured",
+                  type="str", choices=hm.PERMANENT_SET),
         Parameter("mode", "", "", "test mode for measurements whose metadata has none", type="str"),
     ),
     plot=plot,

@@ -278,7 +278,7 @@ def _vendor_comparison(fit, vendor: dict, sweeps) -> tuple[dict, list[str]]:
 
 
 def mastering(inputs: Inputs, params: dict) -> Result:
-    from labfric.models.tts import fit_moduli, moduli_isotherms
+    from labfric.models.tts import MAX_MODULUS_PA, fit_moduli, moduli_isotherms, unbridged_gaps
 
     all_sweeps = inputs.of_kind("dma.frequency_sweep")
     if not all_sweeps:
@@ -314,16 +314,20 @@ def mastering(inputs: Inputs, params: dict) -> Result:
         raise InputError("shift_model wlf needs sweeps at three or more temperatures")
 
     temps = [g[0] for g in groups]
-    dropped = 0
+    dropped = overflow = 0
     freq, gs, gl = [], [], []
     for T, d, labels in groups:
         f = d["frequency_Hz"].to_numpy(float)
         s = d["storage_modulus_Pa"].to_numpy(float)
         l = d["loss_modulus_Pa"].to_numpy(float)
         dropped += int(np.sum(~(s > 0)) + np.sum(~(l > 0)) + np.sum(~(f > 0)))
+        overflow += int(np.sum(s > MAX_MODULUS_PA) + np.sum(l > MAX_MODULUS_PA))  # inf included
         freq.append(f), gs.append(s), gl.append(l)
     if dropped:
         warnings.append(f"{dropped} non-positive or missing modulus/frequency values left out of the fit")
+    if overflow:
+        warnings.append(f"{overflow} modulus values above {MAX_MODULUS_PA:.0e} Pa or infinite (instrument overflow "
+                        "codes such as 9.9e37) left out of the fit")
     isotherms = moduli_isotherms(temps, freq, gs, gl)
 
     Tref = params.get("reference_temperature")
@@ -357,6 +361,15 @@ def mastering(inputs: Inputs, params: dict) -> Result:
         raise InputError(f"mastering: {exc}") from None
     warnings += fit.notes
     warnings += _monotonicity_notes(fit)
+    if fixed is None:
+        aT_ci, _ = fit.shift_ci95()
+        ci_of = dict(zip(np.round(fit.temperatures_C, 9), aT_ci))
+        for cold, warm, gap in unbridged_gaps(isotherms, fit):
+            ci = max(ci_of.get(round(cold, 9), np.nan), ci_of.get(round(warm, 9), np.nan))
+            warnings.append(f"the isotherms at {cold:.1f} and {warm:.1f} degC do not overlap after shifting "
+                            f"(a gap of {gap:.2f} decades): their relative shift is the master curve's power-law "
+                            f"continuation across the gap, not a superposition (95 % interval up to "
+                            f"+-{ci:.2g} decades); measure a wider frequency range or closer temperatures")
     if reuse_path:
         fit.wlf_source = "shifts (re-used from horizontal_shifts)"
     result = _result(fit, groups, modulus, params, warnings)
@@ -383,7 +396,10 @@ def _monotonicity_notes(fit) -> list[str]:
 
 
 def _strain_amplitude(groups) -> float | None:
-    values = np.concatenate([d["strain"].to_numpy(float) for _, d, _ in groups if "strain" in d])
+    columns = [d["strain"].to_numpy(float) for _, d, _ in groups if "strain" in d]
+    if not columns:  # a plain CSV table without a strain column
+        return None
+    values = np.concatenate(columns)
     values = values[np.isfinite(values)]
     return float(np.median(values)) if values.size else None
 

@@ -39,6 +39,8 @@ from labfric.models.surface_physics import fit_line, owrk_coordinates, owrk_dy_d
 ANGLE_RESOLUTION_DEG = 0.1
 #: x-range below which the liquids cannot tell polar from dispersive (sqrt(mN/m) units)
 MIN_X_SPAN = 0.5
+#: at or above this angle the drop does not wet: the value is a bound, not a point of the line
+NON_WETTING_DEG = 179.5
 
 _COMPONENT_COLUMNS = ("gamma_total_mN_m", "gamma_dispersive_mN_m", "gamma_polar_mN_m")
 
@@ -62,6 +64,12 @@ def collect_drops(measurements) -> pd.DataFrame:
         if "liquid" not in d or "theta_deg" not in d:
             raise InputError(f"{m.label}: contact angle data need columns liquid and theta_deg")
         theta = pd.to_numeric(d["theta_deg"], errors="coerce").to_numpy(float)
+        outside = np.isfinite(theta) & ((theta < 0.0) | (theta > 180.0)) | np.isinf(theta)
+        if outside.any():
+            k = int(np.flatnonzero(outside)[0])
+            raise InputError(f"{m.label}: contact angle {theta[k]:g} deg of {d['liquid'].iloc[k]} (row {k + 1}) "
+                             f"is outside 0..180 deg ({int(outside.sum())} such value(s))",
+                             m.provenance.path if m.provenance else None)
         comps = {c: (pd.to_numeric(d[c], errors="coerce").to_numpy(float) if c in d else np.full(len(d), np.nan))
                  for c in _COMPONENT_COLUMNS}
         labels = d["liquid"].astype(str).to_numpy()
@@ -169,6 +177,16 @@ def surface_energy(inputs: Inputs, params: dict) -> Result:
                             f"({liq.gamma_dispersive_mN_m:g} + {liq.gamma_polar_mN_m:g}); the values are used "
                             f"as given ({liq.source})")
     summary = summarise_liquids(drops, liquids)
+    non_wetting = summary["theta_deg"] >= NON_WETTING_DEG
+    if non_wetting.any():
+        # at 180 deg (1 + cos theta) and its slope vanish: the point would carry an almost infinite
+        # weight for an angle that is only a bound (the drop does not wet; the true angle may be lower)
+        names = ", ".join(summary.loc[non_wetting, "label"])
+        warnings.append(f"{names}: theta about 180 deg (the drop does not wet): the angle is only a bound, not a "
+                        "point of the OWRK line; left out of the fit")
+        summary = summary.loc[~non_wetting].reset_index(drop=True)
+        if summary.empty:
+            raise InputError(f"OWRK: every liquid ({names}) sits at about 180 deg; no point of the OWRK line is left")
     if len(summary) < 2:
         raise InputError(f"OWRK needs contact angles of at least two liquids, got only {summary['label'].iloc[0]!r} "
                          "(add a polar liquid such as water and a dispersive one such as diiodomethane)")
@@ -207,6 +225,12 @@ def surface_energy(inputs: Inputs, params: dict) -> Result:
         warnings.append("two liquids: the OWRK line passes through both points exactly, so the fit cannot "
                         "check the model; a third liquid (e.g. ethylene glycol or formamide) gives a check")
     span = float(np.max(x) - np.min(x))
+    if span <= 1e-6 * max(1.0, float(np.max(np.abs(x)))):
+        ratios = ", ".join(f"{lab} {xv:.3g}" for lab, xv in zip(summary["label"], x))
+        raise InputError("OWRK cannot split polar from dispersive: every liquid has the same polar ratio "
+                         f"sqrt(gamma_p/gamma_d) ({ratios}"
+                         + ("; all purely dispersive" if np.all(np.abs(x) <= 1e-9) else "")
+                         + "); add a liquid of another polarity, e.g. water with diiodomethane")
     if span < MIN_X_SPAN:
         warnings.append(f"the liquids do not span polar and dispersive character (sqrt(gamma_p/gamma_d) from "
                         f"{np.min(x):.2f} to {np.max(x):.2f}); the split into polar and dispersive parts is "

@@ -120,9 +120,9 @@ def analyse_run(m, params) -> tuple[list[dict], dict, list[str]]:
             span = h.max() - h.min()
             lo, hi = h.min() + params["trim"] * span, h.max() - params["trim"] * span
         use = (h >= lo) & (h <= hi)
-        if use.sum() < 3:
-            warnings.append(f"{m.label}: {phase} segment {cycle[phase]} has fewer than 3 points in the fit range "
-                            f"{lo * 1e3:.3g}-{hi * 1e3:.3g} mm; skipped")
+        if use.sum() < 3 or np.ptp(h[use]) <= 0:
+            warnings.append(f"{m.label}: {phase} segment {cycle[phase]} has fewer than 3 points at distinct depths "
+                            f"in the fit range {lo * 1e3:.3g}-{hi * 1e3:.3g} mm; skipped")
             continue
         fit = fit_line(h[use], f[use])
         theta, ratio = wilhelmy_contact_angle(fit.intercept, wetted, gamma)

@@ -64,16 +64,69 @@ def equivalent_strain(mode: str, uniaxial_strain: float) -> float:
     """The engineering strain of ``mode`` with the same I1 as uniaxial tension at ``uniaxial_strain``
     (Table 7's amplitude steps are built this way: 60 % uniaxial = 54.66 % pure shear = 31.9 %
     equibiaxial)."""
-    from scipy.optimize import brentq
-
     _check_mode(mode)
     if mode == "uniaxial" or uniaxial_strain == 0.0:
         return float(uniaxial_strain)
-    target, _ = invariants("uniaxial", 1.0 + uniaxial_strain)
-    f = lambda e: float(invariants(mode, 1.0 + e)[0]) - float(target)  # noqa: E731
-    if uniaxial_strain > 0:
-        return float(brentq(f, 0.0, uniaxial_strain, xtol=1e-12))
-    return float(brentq(f, uniaxial_strain, 0.0, xtol=1e-12))
+    target = float(invariants("uniaxial", 1.0 + uniaxial_strain)[0])
+    # I1 grows monotonically with |strain| on either side of 0 in every mode, and the other modes
+    # reach the target I1 at a smaller |strain|: bisection on [0, strain] (no scipy.optimize, whose
+    # import alone took 1.3 s of a 0.01 s fit)
+    a, b = 0.0, float(uniaxial_strain)
+    fa = float(invariants(mode, 1.0)[0]) - target
+    for _ in range(200):
+        m = 0.5 * (a + b)
+        fm = float(invariants(mode, 1.0 + m)[0]) - target
+        if (fm < 0) == (fa < 0):
+            a, fa = m, fm
+        else:
+            b = m
+        if abs(b - a) <= 1e-13:
+            break
+    return 0.5 * (a + b)
+
+
+def student_t_975(dof: int) -> float:
+    """The two-sided 95 % quantile of Student's t with ``dof`` degrees of freedom (0.975 one-sided).
+
+    For integer dof the distribution function has a finite closed form (Abramowitz & Stegun
+    26.7.3-4), solved by bisection; beyond 1000 degrees of freedom the Cornish-Fisher series in
+    1/dof is exact to 1e-10. Here rather than scipy.stats, whose import costs over a second."""
+    nu = int(dof)
+    if nu < 1:
+        return math.nan
+    z = 1.959963984540054
+    if nu > 1000:
+        return (z + (z ** 3 + z) / (4 * nu) + (5 * z ** 5 + 16 * z ** 3 + 3 * z) / (96 * nu ** 2)
+                + (3 * z ** 7 + 19 * z ** 5 + 17 * z ** 3 - 15 * z) / (384 * nu ** 3))
+
+    def central(t: float) -> float:  # P(|T| <= t)
+        theta = math.atan(t / math.sqrt(nu))
+        c2 = math.cos(theta) ** 2
+        if nu % 2:
+            term, total = math.cos(theta), 0.0
+            for k in range(1, (nu - 1) // 2 + 1):
+                if k > 1:
+                    term *= c2 * (2 * k - 2) / (2 * k - 1)
+                total += term
+            return 2.0 / math.pi * (theta + math.sin(theta) * total) if nu > 1 else 2.0 * theta / math.pi
+        term, total = 1.0, 1.0
+        for k in range(1, nu // 2):
+            term *= c2 * (2 * k - 1) / (2 * k)
+            total += term
+        return math.sin(theta) * total
+
+    lo, hi = 0.0, 20.0
+    while central(hi) < 0.95:
+        hi *= 2.0
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        if central(mid) < 0.95:
+            lo = mid
+        else:
+            hi = mid
+        if hi - lo <= 1e-12 * hi:
+            break
+    return 0.5 * (lo + hi)
 
 
 def _i2_factor(mode: str, lam):
@@ -293,8 +346,6 @@ def fit_hyperelastic(datasets: list[ModeData], model: str = "yeoh", drucker: boo
     variance from the fit, Student t; they are indicative, since the residuals of a middle line
     are mostly model error, not independent noise.
     """
-    from scipy import stats
-
     if model not in MODELS:
         raise ValueError(f"unknown model {model!r} (expected one of {', '.join(MODELS)})")
     if not datasets:
@@ -321,7 +372,7 @@ def fit_hyperelastic(datasets: list[ModeData], model: str = "yeoh", drucker: boo
     s2 = float(resid @ resid) / dof
     try:
         cov = s2 * np.linalg.inv(A.T @ A)
-        half = stats.t.ppf(0.975, dof) * np.sqrt(np.maximum(np.diag(cov), 0.0))
+        half = student_t_975(dof) * np.sqrt(np.maximum(np.diag(cov), 0.0))
     except np.linalg.LinAlgError:
         half = np.full(n_par, np.inf)
     ci = {n: float(h) for n, h in zip(names, half)}
@@ -508,12 +559,52 @@ class PreparedCurve:
     cycle_in_step: int
     cycles_in_step: int
     notes: list[str] = field(default_factory=list)
+    #: the cycle's permanent set (engineering strain of the slack stretch), and whether the curve
+    #: was referred to the set state
+    set_strain: float = 0.0
+    set_removed: bool = False
 
     def info(self) -> dict:
         return {"amplitude_step": self.amplitude_step, "amplitude_steps_found": self.n_steps,
                 "step_peak_strain": self.step_peak_strain, "cycle_in_step": self.cycle_in_step,
                 "cycles_in_step": self.cycles_in_step, "n_points": int(len(self.strain)),
-                "strain_range": [float(self.strain[0]), float(self.strain[-1])]}
+                "strain_range": [float(self.strain[0]), float(self.strain[-1])],
+                "permanent_set_strain": self.set_strain, "permanent_set_removed": self.set_removed}
+
+
+#: stress below this fraction of the cycle's peak counts as zero: the specimen is slack
+SLACK_STRESS_FRACTION = 0.01
+#: a slack stretch longer than this (engineering strain) is a permanent set worth a word
+MIN_SET_STRAIN = 0.01
+PERMANENT_SET = ("remove", "keep")
+
+
+def slack_strain(strain, stress, peak_stress: float) -> float:
+    """Upper end of the stretch at the low-strain end of a branch where the stress stays within
+    ``SLACK_STRESS_FRACTION`` of the peak (at least two points), or 0.0 if there is none."""
+    order = np.argsort(strain, kind="stable")
+    e, s = np.asarray(strain, float)[order], np.asarray(stress, float)[order]
+    slack = np.abs(s) <= SLACK_STRESS_FRACTION * abs(peak_stress)
+    k = int(np.argmin(slack)) if not slack.all() else slack.size
+    if k < 2:
+        return 0.0
+    # the stress rises linearly from the set: the zero crossing of a line through the first taut
+    # points (up to 10 % of the peak) places the set (the last "slack" samples may be taut already)
+    taut = np.flatnonzero((np.arange(e.size) >= k) & (np.abs(s) <= 0.1 * abs(peak_stress)))
+    if taut.size >= 2 and np.ptp(e[taut]) > 0:
+        slope, intercept = np.polyfit(e[taut], s[taut], 1)
+        if slope != 0:
+            return float(np.clip(-intercept / slope, e[0], e[taut[0]]))
+    return float(e[k - 1])
+
+
+def refer_to_set_state(strain, stress, set_strain: float):
+    """Strain and nominal stress referred to the set state (length 1 + set_strain): the stretch is
+    divided by 1 + set_strain, the nominal stress multiplied by it (incompressible: the set state's
+    cross-section, or edge area in equibiaxial, is the original one over 1 + set_strain, whether
+    the set is along one direction, in the stretched direction of pure shear or in both in-plane)."""
+    k = 1.0 + set_strain
+    return (1.0 + np.asarray(strain, float)) / k - 1.0, np.asarray(stress, float) * k
 
 
 def split_cycles(strain, cycle=None) -> list[np.ndarray]:
@@ -594,11 +685,18 @@ def branch_on_grid(strain, stress, grid) -> np.ndarray:
 
 
 def middle_line(mode: str, strain, stress, cycle=None, cycle_in_step: int = 5, amplitude_step: int = 0,
-                max_strain: float = 0.6, n_points: int = 60) -> PreparedCurve:
+                max_strain: float = 0.6, n_points: int = 60, permanent_set: str = "remove") -> PreparedCurve:
     """The thesis' data preparation (section 2.9.3): from a multi-hysteresis test, take cycle number
     ``cycle_in_step`` (1-based) of amplitude step ``amplitude_step`` (1-based; 0 = the smallest step
     whose peak reaches ``max_strain``, or the largest if none does), and average its loading and
-    unloading branches on a common strain grid up to min(peak, ``max_strain``)."""
+    unloading branches on a common strain grid up to min(peak, ``max_strain``).
+
+    A cycle that is slack (zero stress) at its low-strain end has a permanent set: a hyperelastic
+    energy, zero stress only at zero strain, cannot follow it (an 8 % set moved C10 by 40 %).
+    ``permanent_set='remove'`` fits the curve of the set state instead (``refer_to_set_state``),
+    with a note; 'keep' fits the curve as measured, with a note."""
+    if permanent_set not in PERMANENT_SET:
+        raise ValueError(f"permanent_set must be one of {', '.join(PERMANENT_SET)}, not {permanent_set!r}")
     strain = np.asarray(strain, dtype=float)
     stress = np.asarray(stress, dtype=float)
     cycles = split_cycles(strain, cycle)
@@ -634,9 +732,29 @@ def middle_line(mode: str, strain, stress, cycle=None, cycle_in_step: int = 5, a
     hi = min(float(e[top]), max_strain)
     if hi <= lo:
         raise ValueError(f"{mode}: the chosen cycle has no strain range below max_strain = {max_strain:g}")
+    # a set shows in both branches (the reloading starts slack too); a slack unloading alone is the
+    # hysteresis of a cycle that started taut, left to the middle line
+    set_strain = min(slack_strain(load_e, load_s, s[top]), slack_strain(unload_e, unload_s, s[top]))
+    removed = False
+    if set_strain > MIN_SET_STRAIN and set_strain < hi:
+        if permanent_set == "remove":
+            lo, removed = max(lo, set_strain), True
+            notes.append(f"{mode}: the cycle is slack (stress under {100 * SLACK_STRESS_FRACTION:g} % of its peak) "
+                         f"up to a strain of {set_strain:.3g}, a permanent set: the curve is fitted in the set "
+                         "state (stretch and nominal stress referred to the set length); permanent_set=keep "
+                         "fits it as measured")
+        else:
+            notes.append(f"{mode}: the cycle is slack up to a strain of {set_strain:.3g}, a permanent set, fitted "
+                         "as measured (permanent_set=keep): the model, stress-free only at zero strain, cannot "
+                         "follow it, so its constants are biased; permanent_set=remove fits the set state")
     # the first grid point sits a little above the lower end, where both branches start at ~zero stress
     grid = np.linspace(lo + (hi - lo) / n_points, hi, n_points)
     loading = branch_on_grid(load_e, load_s, grid)
     unloading = branch_on_grid(unload_e, unload_s, grid)
-    return PreparedCurve(mode, grid, 0.5 * (loading + unloading), loading, unloading, step_index + 1,
-                         len(steps), peaks[step_index], k, len(members), notes)
+    fit_grid = grid
+    if removed:
+        fit_grid, loading = refer_to_set_state(grid, loading, set_strain)
+        _, unloading = refer_to_set_state(grid, unloading, set_strain)
+    return PreparedCurve(mode, fit_grid, 0.5 * (loading + unloading), loading, unloading, step_index + 1,
+                         len(steps), peaks[step_index], k, len(members), notes, set_strain=set_strain,
+                         set_removed=removed)

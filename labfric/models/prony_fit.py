@@ -469,10 +469,75 @@ def candidate_densities(data: ModulusData) -> tuple[float, ...]:
     return (1.5, 2.0, 2.5, 3.0)
 
 
+#: a stretch of the abscissa without data wider than this (decades) leaves the series unconstrained
+#: there: one Maxwell term's G'' peak is about 1.1 decades wide at half height, so inside a wider gap
+#: G'' is whatever the terms on either side leave (99 % off inside a 6-decade gap)
+MAX_GAP_DECADES = 1.0
+#: relaxation times further than this beyond the data window are not seen by any observation
+MAX_EXTEND_DECADES = 10.0
+
+
+def data_gaps(data: ModulusData, min_decades: float = MAX_GAP_DECADES) -> list[tuple[str, float, float]]:
+    """(kind, x_lo, x_hi) of each stretch wider than ``min_decades`` without observations of that
+    kind (x in rad/s for G', G'', in s for G(t))."""
+    gaps = []
+    for b, ln_x in zip(data.blocks, data.ln_x):
+        u = np.unique(ln_x)
+        for k in np.flatnonzero(np.diff(u) > min_decades * LN10):
+            gaps.append((b.kind, float(math.exp(u[k])), float(math.exp(u[k + 1]))))
+    return gaps
+
+
+def _gap_notes(data: ModulusData) -> list[str]:
+    notes, seen = [], set()
+    for kind, lo, hi in data_gaps(data):
+        if kind == "relaxation":
+            where, unit = (lo, hi), "s"
+        else:
+            where, unit = (lo / (2 * math.pi), hi / (2 * math.pi)), "Hz"
+        if (where, unit) in seen:  # G' and G'' share their frequencies
+            continue
+        seen.add((where, unit))
+        what = "G(t)" if kind == "relaxation" else "G', G''"
+        notes.append(f"no data between {where[0]:.3g} and {where[1]:.3g} {unit} (a gap of "
+                     f"{math.log10(hi / lo):.1f} decades): the series is not fitted there, and {what} inside the "
+                     "gap are an interpolation between the terms on either side, not a measurement")
+    return notes
+
+
+def _check_fit_options(target_error: float, extend_decades: float) -> None:
+    def number(v):
+        try:
+            return float(v)
+        except (TypeError, ValueError):
+            return math.nan
+
+    if not 0 < number(target_error) < 1:  # NaN fails too
+        raise ValueError(f"target_error = {target_error}: expected a relative error between 0 and 1 "
+                         "(0.005 = 0.5 %)")
+    if not 0 <= number(extend_decades) <= MAX_EXTEND_DECADES:
+        raise ValueError(f"extend_decades = {extend_decades}: expected a number of decades from 0 to "
+                         f"{MAX_EXTEND_DECADES:g}")
+
+
 def fit_prony(data: ModulusData, n_terms: int | None = None, tau_s=None, refine: bool | None = None,
               criterion: str = "target", target_error: float = 0.005, extend_decades: float = 2.0,
               dense_per_decade: float = 16.0, max_iter: int = 100, tolerance: float = 1e-6,
               floor_error: float | None = None) -> PronyFit:
+    """``_fit_prony`` with its options checked and a note for every gap in the data (``data_gaps``)."""
+    _check_fit_options(target_error, extend_decades)
+    fit = _fit_prony(data, n_terms=n_terms, tau_s=tau_s, refine=refine, criterion=criterion,
+                     target_error=target_error, extend_decades=extend_decades,
+                     dense_per_decade=dense_per_decade, max_iter=max_iter, tolerance=tolerance,
+                     floor_error=floor_error)
+    fit.notes = _gap_notes(data) + list(fit.notes)
+    return fit
+
+
+def _fit_prony(data: ModulusData, n_terms: int | None = None, tau_s=None, refine: bool | None = None,
+               criterion: str = "target", target_error: float = 0.005, extend_decades: float = 2.0,
+               dense_per_decade: float = 16.0, max_iter: int = 100, tolerance: float = 1e-6,
+               floor_error: float | None = None) -> PronyFit:
     """Fit a Prony series to ``data`` (G', G'' and/or G(t)).
 
     ``n_terms``: the number of Maxwell terms; None chooses it by ``criterion`` ('target' or 'bic',

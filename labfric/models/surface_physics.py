@@ -134,6 +134,8 @@ def fit_line(x, y, sigma=None, fix_slope: float | None = None, fix_intercept: fl
         return LineFit(m, float(fix_intercept), np.array([[var_m, 0.0], [0.0, 0.0]]), chi2, dof)
     X = np.column_stack([x, np.ones_like(x)])
     A = X.T @ (w[:, None] * X)
+    if x.size < 2 or np.ptp(x) <= 1e-12 * max(1.0, float(np.max(np.abs(x)))):
+        raise ValueError("a line needs two or more distinct x values (the slope is undetermined)")
     coef = np.linalg.solve(A, X.T @ (w * y))
     res = y - X @ coef
     dof = x.size - 2

@@ -1207,17 +1207,51 @@ VERTICAL_SHIFTS = ("separate", "common", "none")
 FIT_ON = ("moduli", "tan_delta", "storage", "loss")
 
 
+#: no dynamic analyser measures a modulus above this (steel is 2e11 Pa); larger values are
+#: instrument overflow codes (9.9e37, 9.99e37) or parse accidents, and one of them among a hundred
+#: points moved log a_T by 3.4 decades
+MAX_MODULUS_PA = 1e12
+
+
+def usable_modulus(values) -> np.ndarray:
+    """True where a modulus can enter a log-log fit: finite, > 0 and <= ``MAX_MODULUS_PA``."""
+    v = np.asarray(values, dtype=float)
+    with np.errstate(invalid="ignore"):
+        return np.isfinite(v) & (v > 0) & (v <= MAX_MODULUS_PA)
+
+
 def moduli_isotherms(temperatures_C, frequencies_Hz, storage_Pa, loss_Pa) -> list[Isotherm]:
     """Isotherms with channels 'storage' and 'loss' (log10 of G' and G'' in Pa) against log10
-    frequency in Hz; non-positive or missing moduli become missing observations."""
+    frequency in Hz; non-positive, missing, infinite or overflow-coded moduli (``usable_modulus``)
+    and non-positive or non-finite frequencies become missing observations."""
     out = []
     for T, f, gs, gl in zip(temperatures_C, frequencies_Hz, storage_Pa, loss_Pa):
         f, gs, gl = (np.asarray(a, dtype=float) for a in (f, gs, gl))
         with np.errstate(divide="ignore", invalid="ignore"):
-            out.append(Isotherm(float(T), np.where(f > 0, np.log10(f), np.nan),
-                                {"storage": np.where(gs > 0, np.log10(gs), np.nan),
-                                 "loss": np.where(gl > 0, np.log10(gl), np.nan)}))
+            out.append(Isotherm(float(T), np.where(np.isfinite(f) & (f > 0), np.log10(f), np.nan),
+                                {"storage": np.where(usable_modulus(gs), np.log10(gs), np.nan),
+                                 "loss": np.where(usable_modulus(gl), np.log10(gl), np.nan)}))
     return out
+
+
+def unbridged_gaps(isotherms: list[Isotherm], fit: "MasterFit") -> list[tuple[float, float, float]]:
+    """(T_cold, T_warm, gap in decades) for each pair of neighbouring isotherms whose shifted rate
+    windows do not overlap: nothing measured ties them together, so their relative shift is the
+    master curve's power-law continuation across the gap, not a superposition."""
+    shift = dict(zip(np.round(fit.temperatures_C, 9), fit.log10_aT))
+    windows = []
+    for iso in isotherms:
+        ok = np.isfinite(iso.log_x) & np.any([np.isfinite(v) for v in iso.values.values()], axis=0)
+        h = shift.get(round(float(iso.temperature_C), 9))
+        if ok.any() and h is not None:
+            windows.append((iso.temperature_C, iso.log_x[ok].min() + h, iso.log_x[ok].max() + h))
+    windows.sort()
+    gaps = []
+    for (t0, lo0, hi0), (t1, lo1, hi1) in zip(windows, windows[1:]):
+        overlap = min(hi0, hi1) - max(lo0, lo1)
+        if overlap < 0:
+            gaps.append((float(t0), float(t1), float(-overlap)))
+    return gaps
 
 
 #: rise of the log-log slope of G'' (per decade) between the last two segments of an isotherm
