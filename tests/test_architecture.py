@@ -7,7 +7,7 @@ draw (README "Architecture"):
   plugins and benchmark modules by name at run time);
 - ``labfric.models`` imports only the core's errors, units and data tables, and other models;
 - ``labfric.contact`` imports the core's errors, data, units, readers and registry (for measured
-  profiles), ``labfric.models.viscoelastic`` and itself;
+  profiles), its worker pools (``labfric.processes``), ``labfric.models.viscoelastic`` and itself;
 - a reader (``instruments/``) imports the core and the models, never a plugin or the solver;
 - an analysis plugin (``plugins/``) imports the core, the models and the solver, never another
   plugin or a reader: what two plugins share lives in the models.
@@ -26,7 +26,8 @@ FOLDERS = {"labfric": ROOT / "labfric", "labfric.plugins": ROOT / "plugins",
            "labfric.instruments": ROOT / "instruments"}
 
 CORE_FOR_MODELS = {"labfric.errors", "labfric.units", "labfric.data"}
-CORE_FOR_CONTACT = CORE_FOR_MODELS | {"labfric.reader", "labfric.registry", "labfric.measurement"}
+CORE_FOR_CONTACT = CORE_FOR_MODELS | {"labfric.reader", "labfric.registry", "labfric.measurement",
+                                      "labfric.processes"}
 
 
 def module_files() -> dict[str, Path]:

@@ -67,3 +67,46 @@ def test_workers_die_when_their_parent_is_killed():
         for p in locals().get("pids", []):
             if _alive(p):
                 os.kill(p, signal.SIGKILL)
+
+
+def _children(pid: int) -> list[int]:
+    out = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as fh:
+                    fields = fh.read().rsplit(") ", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                out.append(int(entry))
+    return out
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc"), reason="needs /proc to find the workers")
+def test_hysteresis_workers_die_with_a_killed_labfric(tmp_path):
+    exe = [sys.executable, "-m", "labfric.cli"]
+    cmd = exe + ["analyze", "hysteresis", "--param", "material=table18:H-CB40",
+                 "--param", "substrate=sine:wavelength=2e-3,amplitude=2e-4", "--param", "pressure=2e5",
+                 "--param", "speeds=1e-4,1e-3,1e-2,1e-1,1", "--param", "tolerance=1e-4", "--param", "workers=2",
+                 "--json"]
+    parent = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL, cwd=tmp_path)
+    workers: list[int] = []
+    try:
+        deadline = time.monotonic() + 60.0
+        while time.monotonic() < deadline and len(workers) < 2 and parent.poll() is None:
+            workers = _children(parent.pid)
+            time.sleep(0.05)
+        assert len(workers) >= 2, "the solver never started its two workers"
+        parent.send_signal(signal.SIGKILL)
+        parent.wait(timeout=10)
+        deadline = time.monotonic() + 5.0
+        while time.monotonic() < deadline and any(_alive(p) for p in workers):
+            time.sleep(0.05)
+        assert not [p for p in workers if _alive(p)], "workers outlived the killed labfric by 5 s"
+    finally:
+        if parent.poll() is None:
+            parent.kill()
+        for p in workers:
+            if _alive(p):
+                os.kill(p, signal.SIGKILL)

@@ -55,9 +55,9 @@ def solve_fe_curve(profile, block, pressure_Pa: float, speeds: Sequence[float],
     jobs = [(profile, block, pressure_Pa, v, r, block_length_m, max_periods, steady_tol, yeoh)
             for r in (resolution, coarse_res) for v in speeds]
     if workers and workers > 1 and len(jobs) > 1:
-        from concurrent.futures import ProcessPoolExecutor
+        from labfric.processes import worker_pool
 
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as pool:
+        with worker_pool(min(workers, len(jobs))) as pool:
             results = list(pool.map(_one, jobs))
     else:
         results = [_one(j) for j in jobs]

@@ -473,9 +473,9 @@ def _solve_speeds(profile, block, pressure, speeds, n, tol, workers=1, pool=None
     if pool is not None and len(jobs) > 1:
         return list(pool.map(_solve_one, jobs))
     if workers and workers > 1 and len(jobs) > 1:
-        from concurrent.futures import ProcessPoolExecutor
+        from labfric.processes import worker_pool
 
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as own:
+        with worker_pool(min(workers, len(jobs))) as own:
             return list(own.map(_solve_one, jobs))
     return [_solve_one(j) for j in jobs]
 
@@ -530,9 +530,9 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
 
     pool = None
     if workers and workers > 1 and len(speeds) > 1:
-        from concurrent.futures import ProcessPoolExecutor
+        from labfric.processes import worker_pool
 
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(speeds)))
+        pool = worker_pool(min(workers, len(speeds)))
 
     def rung(n):
         t = time.perf_counter()
