@@ -13,7 +13,7 @@ from labfric.contact.fe import solve_fe_sliding
 from labfric.contact.fe_common import FEResolution, FESliding
 from labfric.contact.fe_finite import solve_fe_finite_sliding
 
-__all__ = ["FECurve", "solve_fe_curve"]
+__all__ = ["FECurve", "solve_fe_curve", "solve_fe_ladder", "ladder_resolution"]
 
 
 @dataclass
@@ -24,6 +24,7 @@ class FECurve:
     resolution: FEResolution
     error_estimate: list[float]      # |mu_h - mu_2h| / |mu_h| per speed
     wall_time_s: float
+    ladder: list[dict] | None = None  # the rungs solved by ``solve_fe_ladder``
 
     @property
     def mu(self) -> list[float]:
@@ -64,3 +65,56 @@ def solve_fe_curve(profile, block, pressure_Pa: float, speeds: Sequence[float],
     fine, coarse = results[:len(speeds)], results[len(speeds):]
     estimate = [abs(a.mu - b.mu) / max(abs(a.mu), 1e-300) for a, b in zip(fine, coarse)]
     return FECurve(speeds, fine, coarse, resolution, estimate, time.perf_counter() - t0)
+
+
+def ladder_resolution(elements: int) -> FEResolution:
+    """Rung of the FE resolution ladder: ``elements`` P2 elements per period, 4 time steps per
+    element width, and an element height growth with depth whose excess over 1 halves as the
+    elements double (1.25 at 64 elements, the fixed default; 2 at 16), so that every rung refines
+    the mesh in x, in depth and in time together."""
+    return FEResolution(int(elements), 4 * int(elements), 1.0 + 16.0 / int(elements))
+
+
+def _solve_rung(profile, block, pressure_Pa, speeds, resolution, block_length_m, max_periods, steady_tol, pool):
+    jobs = [(profile, block, pressure_Pa, v, resolution, block_length_m, max_periods, steady_tol, None)
+            for v in speeds]
+    if pool is not None and len(jobs) > 1:
+        return list(pool.map(_one, jobs))
+    return [_one(j) for j in jobs]
+
+
+def solve_fe_ladder(profile, block, pressure_Pa: float, speeds: Sequence[float], tolerance: float,
+                    start_elements: int = 8, max_elements: int = 128, block_length_m: float | None = None,
+                    workers: int = 1, max_periods: int = 20, steady_tol: float = 1e-3) -> FECurve:
+    """mu(v) of the small-strain FE method at the first rung of the ladder ``start_elements``,
+    2x, 4x, ... (``ladder_resolution``) whose estimate |mu_h - mu_2h| / |mu_h| (against the rung
+    before) is within ``tolerance`` at every speed, or at ``max_elements`` (then the estimate
+    exceeds the tolerance and says so). Each rung's coarse partner is the rung before: nothing is
+    solved twice."""
+    t0 = time.perf_counter()
+    speeds = [float(v) for v in speeds]
+    pool = None
+    if workers and workers > 1 and len(speeds) > 1:
+        from labfric.processes import worker_pool
+
+        pool = worker_pool(min(workers, len(speeds)))
+    ladder: list[dict] = []
+    try:
+        elements = int(start_elements)
+        previous = None
+        while True:
+            t = time.perf_counter()
+            resolution = ladder_resolution(elements)
+            states = _solve_rung(profile, block, pressure_Pa, speeds, resolution, block_length_m, max_periods,
+                                 steady_tol, pool)
+            estimate = None if previous is None else [abs(a.mu - b.mu) / max(abs(a.mu), 1e-300)
+                                                      for a, b in zip(states, previous)]
+            ladder.append({"elements_per_period": elements, "wall_time_s": time.perf_counter() - t,
+                           "max_error_estimate": None if estimate is None else max(estimate)})
+            if estimate is not None and (max(estimate) <= tolerance or 2 * elements > max_elements):
+                break
+            previous, elements = states, 2 * elements
+    finally:
+        if pool is not None:
+            pool.shutdown()
+    return FECurve(speeds, states, previous, resolution, estimate, time.perf_counter() - t0, ladder)

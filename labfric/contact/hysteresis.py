@@ -32,8 +32,13 @@ PROFILE_POINTS_IN_RESULT = 256
 
 # notes that are warnings (the result is less reliable than asked), by the words they contain
 _SPECTRAL_WARNINGS = ("not applied", "ladder", "small-slope", "less accurate", "iteration limit", "not resolved",
-                      "glassy modulus")
-_FE_WARNINGS = ("not applied", "exceeds", "steady state", "raise resolution", "glassy modulus", "differs from the Prony")
+                      "glassy modulus", "dropped", "duplicate", "small-strain", "do not sum to 1")
+_FE_WARNINGS = ("not applied", "exceeds", "steady state", "raise resolution", "glassy modulus", "differs from the Prony",
+                "dropped", "duplicate", "small-strain", "do not sum to 1")
+#: the top of the small-strain FE ladder (P2 elements per substrate period)
+FE_LADDER_MAX = 128
+#: nominal strain p / (3 G) above which a linear (small-strain) solution says little
+SMALL_STRAIN_LIMIT = 0.1
 
 
 @dataclass
@@ -152,11 +157,50 @@ def solve_hysteresis(problem: HysteresisProblem) -> HysteresisSolution:
     if p.resolution is not None and p.resolution < 16:
         raise InputError(f"resolution must be at least 16 points, got {p.resolution}")
 
+    _check_series(p.series, notes)
     block = ViscoelasticBlock(p.material, poisson=poisson, height_m=height)
     _check_modulus(p.material, p.terms, speeds, notes)
+    if p.yeoh is None:
+        _check_small_strain(p.material, p.terms, speeds, pressure, notes)
     if p.method == "fe":
         return _solve_fe(p, block, speeds, notes, t0)
     return _solve_spectral(p, block, speeds, notes, t0)
+
+
+def _check_series(series, notes: list[str]) -> None:
+    """A Prony series in the ABAQUS convention: G0 > 0, relaxation times > 0, g_i >= 0, g_inf >= 0
+    and g_inf + sum g_i = 1 (G0 is the instantaneous modulus). A sum above 1 is a negative
+    long-time modulus in disguise; a negative tau has no meaning."""
+    if series is None:
+        return
+    tau = np.asarray(series.tau, dtype=float)
+    g = np.asarray(series.g, dtype=float)
+    if not (math.isfinite(series.G0) and series.G0 > 0.0):
+        raise InputError(f"the Prony series needs G0 > 0 Pa, got {series.G0}")
+    if tau.size and not np.all(np.isfinite(tau) & (tau > 0.0)):
+        bad = tau[~(np.isfinite(tau) & (tau > 0.0))][0]
+        raise InputError(f"the Prony series has a relaxation time tau = {bad:g} s: every tau_i must be > 0 s")
+    if not (np.all(np.isfinite(g) & (g >= 0.0)) and math.isfinite(series.g_inf) and series.g_inf >= 0.0):
+        raise InputError("the Prony series needs g_i >= 0 and g_inf >= 0 (ABAQUS convention)")
+    total = float(g.sum()) + float(series.g_inf)
+    if total > 1.0 + 1e-6:
+        raise InputError(f"the Prony series' g_i + g_inf = {total:.6g} > 1: in the ABAQUS convention they sum to 1 "
+                         "(g_inf = 1 - sum g_i, G0 the instantaneous modulus)")
+    if total < 1.0 - 1e-3:
+        notes.append(f"the Prony series' g_i + g_inf = {total:.6g} do not sum to 1: G0 = {series.G0:.4g} Pa is "
+                     f"then not the instantaneous modulus (that is G0 (g_inf + sum g_i) = {series.G0 * total:.4g} Pa)")
+
+
+def _check_small_strain(material, terms, speeds, pressure: float, notes: list[str]) -> None:
+    """The linear solvers assume small strains; the nominal strain is about p / (3 |G*|) at the
+    softest excitation (the relaxed modulus at v = 0)."""
+    omega = np.array([2.0 * math.pi * v / t.period_m for t in terms for v in speeds])
+    G = float(np.min(np.abs(np.asarray(material.complex(omega)))))
+    strain = pressure / (3.0 * G) if G > 0 else math.inf
+    if strain > SMALL_STRAIN_LIMIT:
+        notes.append(f"the pressure {pressure:.3g} Pa is {pressure / G:.3g} times the softest shear modulus |G*| = "
+                     f"{G:.3g} Pa: nominal strains of about {strain:.3g}, far beyond the small-strain assumption of "
+                     "the linear solution (check G0 of the material, or use method=fe with finite_strain=true)")
 
 
 def _check_modulus(material, terms, speeds, notes: list[str]) -> None:
@@ -317,7 +361,10 @@ def _solve_fe(p: HysteresisProblem, block, speeds, notes: list[str], t0: float) 
         notes.append("scales=separate is not used by method=fe: the scales are combined in one profile")
     for t in terms:
         notes.extend(t.notes)
-    elements = int(p.resolution or (48 if yeoh is not None else 64))
+    # small strain without a given resolution: the ladder from 8 elements per period up, stopping
+    # at the first rung whose estimate meets the tolerance (a fixed 64 took 264 s where 16 met 1 %)
+    use_ladder = p.resolution is None and yeoh is None
+    elements = int(p.resolution or (48 if yeoh is not None else (FE_LADDER_MAX if use_ladder else 64)))
     if elements < 8:
         raise InputError(f"resolution (FE elements per period) must be at least 8, got {elements}")
     resolution = FEResolution(elements, 4 * elements)
@@ -329,9 +376,16 @@ def _solve_fe(p: HysteresisProblem, block, speeds, notes: list[str], t0: float) 
         notes.append(f"{elements} elements per period resolve the finest scale "
                      f"({profile.smallest_wavelength_m:g} m) with fewer than 8 elements: raise resolution")
     try:
-        curve = solve_fe_curve(profile, block, pressure, speeds, resolution, block_length_m=length,
-                               workers=p.workers, steady_tol=min(1e-3, 0.1 * tolerance), yeoh=yeoh,
-                               coarse_resolution=coarse)
+        if use_ladder:
+            from labfric.contact.fe_curve import solve_fe_ladder
+
+            curve = solve_fe_ladder(profile, block, pressure, speeds, tolerance, max_elements=FE_LADDER_MAX,
+                                    block_length_m=length, workers=p.workers, steady_tol=min(1e-3, 0.1 * tolerance))
+            resolution = curve.resolution
+        else:
+            curve = solve_fe_curve(profile, block, pressure, speeds, resolution, block_length_m=length,
+                                   workers=p.workers, steady_tol=min(1e-3, 0.1 * tolerance), yeoh=yeoh,
+                                   coarse_resolution=coarse)
     except ValueError as exc:
         raise InputError(f"method=fe: {exc}") from None
     except RuntimeError as exc:  # the finite-strain contact Newton gave up
@@ -344,8 +398,13 @@ def _solve_fe(p: HysteresisProblem, block, speeds, notes: list[str], t0: float) 
     estimate = curve.error_estimate
     converged = max(estimate) <= tolerance and all(s.steady for s in states)
     if max(estimate) > tolerance:
-        notes.append(f"the FE error estimate {max(estimate):.2g} (against the coarser rung) exceeds the "
-                     f"tolerance {tolerance:g}: raise resolution")
+        # first: a number outside its tolerance must not be read without this
+        worst = speeds[int(np.argmax(estimate))]
+        notes.insert(0, f"the FE error estimate {max(estimate):.2g} (against the coarser rung, worst at v = {worst:g} m/s) "
+                        f"exceeds the tolerance {tolerance:g} at {resolution.elements_per_period} elements per period"
+                        + (" (the top of the ladder)" if use_ladder else "")
+                        + ": mu is not known to the tolerance; raise resolution, or for a contact much narrower "
+                          "than the period use method=spectral")
     unsteady = [s.speed_m_s for s in states + curve.coarse if not s.steady]
     if unsteady:
         notes.append("no periodic steady state within the simulated periods for v = "
@@ -363,7 +422,9 @@ def _solve_fe(p: HysteresisProblem, block, speeds, notes: list[str], t0: float) 
         "resolution": resolution.describe(),
         "error_estimate": max(estimate),
         "error_estimate_per_speed": estimate,
+        **({"resolution_ladder": curve.ladder} if use_ladder else {}),
         "error_estimate_method": ("|mu_h - mu_2h| / |mu_h|: the FE result against half the elements and time steps"
+                                  + (" (the rung before on the ladder)" if use_ladder else "")
                                   if coarse is None else
                                   f"|mu_h - mu_H| / |mu_h|: the FE result against {coarse.elements_per_period} "
                                   "elements per period and 4 time steps per element"),

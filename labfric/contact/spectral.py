@@ -560,15 +560,22 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
             n *= 4
             while True:
                 estimate, area = rung(n)
-                if max(estimate) <= tolerance or 2 * n > max_resolution:
+                if max(_governing(speeds, estimate, area)) <= tolerance or 2 * n > max_resolution:
                     break
                 n *= 2
     finally:
         if pool is not None:
             pool.shutdown()
     return HysteresisCurve(speeds, rungs[-1], n, estimate, area, ladder, tolerance,
-                           max(estimate) <= tolerance, time.perf_counter() - t0,
+                           max(_governing(speeds, estimate, area)) <= tolerance, time.perf_counter() - t0,
                            coarse=[rungs[-2], rungs[-3]])
+
+
+def _governing(speeds, mu_estimate, area_estimate) -> list[float]:
+    """What the ladder refines on, per speed: mu, except at v = 0 where mu is exactly 0 (an
+    elastic contact loses nothing) and its estimate converges trivially; there the contact area
+    (and with it the indentation) is the answer, and its estimate governs."""
+    return [a if v == 0.0 else e for v, e, a in zip(speeds, mu_estimate, area_estimate)]
 
 
 # ---------------------------------------------------------------------------------------------

@@ -303,6 +303,11 @@ class MeasuredProfile(Profile):
         x = np.asarray(x, dtype=float).ravel()
         z = np.asarray(z, dtype=float).ravel()
         ok = np.isfinite(x) & np.isfinite(z)
+        cleaning = []
+        if not ok.all():
+            first = int(np.flatnonzero(~ok)[0])
+            cleaning.append(f"{source}: {int((~ok).sum())} of {ok.size} points with a non-finite x or height dropped "
+                            f"(the first is sample {first + 1}); the profile is interpolated across them")
         x, z = x[ok], z[ok]
         if x.size < 8:
             raise InputError(f"{source}: a measured profile needs at least 8 finite (x, z) points, got {x.size}")
@@ -310,7 +315,11 @@ class MeasuredProfile(Profile):
         x, z = x[order], z[order]
         xu, inverse = np.unique(x, return_inverse=True)
         if xu.size < x.size:
-            z = np.bincount(inverse, weights=z) / np.bincount(inverse)
+            counts = np.bincount(inverse)
+            spread = np.bincount(inverse, weights=z * z) / counts - (np.bincount(inverse, weights=z) / counts) ** 2
+            cleaning.append(f"{source}: {x.size - xu.size} duplicate x values (the first at x = {xu[np.argmax(counts > 1)]:g} m)"
+                            f"; their heights averaged (largest spread {math.sqrt(max(spread.max(), 0.0)):.3g} m)")
+            z = np.bincount(inverse, weights=z) / counts
             x = xu
         span = x[-1] - x[0]
         if not span > 0.0:
@@ -330,8 +339,8 @@ class MeasuredProfile(Profile):
             raise InputError(f"{source}: the band-limited (fourier) interpolation needs uniformly spaced x; "
                              "use interpolation=linear")
         self.interpolation = "fourier" if (interpolation in ("auto", "fourier") and uniform) else "linear"
-        notes = [f"{source}: treated as one period ({span:g} m) of a periodic substrate "
-                 "(straight line through the end points removed)"]
+        notes = cleaning + [f"{source}: treated as one period ({span:g} m) of a periodic substrate "
+                            "(straight line through the end points removed)"]
         if self.interpolation == "fourier":
             # the M = n_points - 1 samples of one period (the last one closes it, equal to the first)
             self._spectrum = np.fft.rfft(self._z[:-1])
