@@ -48,6 +48,27 @@ class Table:
         return "\n".join(lines)
 
 
+class CaseSummary(Table):
+    """The last table of a suite whose tables list cases (a column ``as_expected``): one line,
+    "N cases, M as expected", over all of them."""
+
+    def __init__(self, cases: int, as_expected: int):
+        super().__init__(f"{cases} cases, {as_expected} as expected", ["cases", "as_expected"],
+                         [[cases, as_expected]])
+
+    def render(self) -> str:
+        return self.title
+
+
+def case_summary(tables: list[Table]) -> CaseSummary | None:
+    """Counts over every table with an ``as_expected`` column (None if there is none)."""
+    counted = [t for t in tables if "as_expected" in t.columns]
+    if not counted:
+        return None
+    flags = [bool(r[t.columns.index("as_expected")]) for t in counted for r in t.rows]
+    return CaseSummary(len(flags), sum(flags))
+
+
 def timed(fn: Callable[[], Any], repeat: int = 3) -> tuple[Any, float]:
     """Result of ``fn()`` and its best wall time over ``repeat`` runs (seconds)."""
     best, out = float("inf"), None
@@ -79,4 +100,5 @@ def run_suite(name: str, quick: bool = False) -> list[Table]:
     for module_name in available[name]:
         module = importlib.import_module(f"labfric.benchmarks.{module_name}")
         tables += module.run(quick=quick)
-    return tables
+    summary = case_summary(tables)
+    return tables + ([summary] if summary is not None else [])
