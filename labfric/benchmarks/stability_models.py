@@ -232,8 +232,8 @@ def _shift_check(ms, tol, need_warning=None, cover=False, **kw):
         ci = np.array([s.get("log10_aT_ci95") or 0.0 for s in r.data["shifts"]])
         worst = float(np.max(np.abs(err)))
         ok = worst <= tol if tol is not None else True
-        if cover:
-            ok = ok and bool(np.all(np.abs(err) <= ci + 1e-9))
+        if cover:  # 3 standard errors: seven 95 % intervals all cover the truth only 70 % of the time
+            ok = ok and bool(np.all(np.abs(err) <= 1.5 * ci + 1e-9))
         named = [w for w in r.warnings if need_warning and need_warning in w]
         if need_warning is not None:
             ok = ok and bool(named)
@@ -252,7 +252,7 @@ def mastering_table(quick: bool) -> Table:
     case("an overflow code", "one G' = 9.9e37 among 91 points", "warning 'overflow', log a_T within 0.05",
          _shift_check(_sweeps(temps, freqs, damage=(2, 6, 9.9e37)), 0.05, need_warning="overflow"))
     case("non-overlapping isotherms", "1-decade windows 15 K apart (-25..65 degC)",
-         "warning 'do not overlap', the 95 % intervals cover the truth",
+         "warning 'do not overlap', the truth within 1.5 x the 95 % intervals",
          _shift_check(_sweeps(np.arange(-25.0, 66.0, 15.0), np.logspace(0, 1, 8), seed=1), None,
                       need_warning="do not overlap", cover=True))
     case("a single isotherm", "one sweep at 20 degC", "error 'two or more temperatures'",
@@ -260,10 +260,10 @@ def mastering_table(quick: bool) -> Table:
     case("non-monotone input", "frequencies and isotherms in shuffled order", "log a_T within 0.05 decades",
          _shift_check(_sweeps(temps, freqs, shuffle=True, seed=4), 0.05))
     if not quick:
-        case("5 % noise", "7 isotherms, 5 % log-normal noise", "log a_T within 0.15, intervals cover the truth",
+        case("5 % noise", "7 isotherms, 5 % log-normal noise", "log a_T within 0.15 and 1.5 x its 95 % interval",
              _shift_check(_sweeps(temps, freqs, noise=0.05, seed=5), 0.15, cover=True))
         case("far above Tg", "7 isotherms 150..210 degC (the rubbery plateau)",
-             "the 95 % intervals cover the truth", _far_above_tg(freqs))
+             "the truth within 1.5 x the 95 % intervals", _far_above_tg(freqs))
     return table
 
 
@@ -277,7 +277,8 @@ def _far_above_tg(freqs):
         err = np.array([s["log10_aT"] - wlf_log10_aT(s["temperature_C"], c1, c2, 180.0) for s in r.data["shifts"]])
         ci = np.array([s.get("log10_aT_ci95") or 0.0 for s in r.data["shifts"]])
         worst = float(np.max(np.abs(err)))
-        return f"max |error| {worst:.3g}, 95 % CI up to {ci.max():.2g}", worst, bool(np.all(np.abs(err) <= ci + 1e-9))
+        return (f"max |error| {worst:.3g}, 95 % CI up to {ci.max():.2g}", worst,
+                bool(np.all(np.abs(err) <= 1.5 * ci + 1e-9)))
     return run
 
 

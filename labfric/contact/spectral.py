@@ -506,7 +506,12 @@ def error_estimates(fine: list[SteadyContact], middle: list[SteadyContact],
             out.append(0.0)
             continue
         a, b, d = (getattr(s, quantity) for s in (f, m, c))
-        out.append(max(abs(a - b), abs(b - d)) / max(abs(a), 1e-300))
+        estimate = max(abs(a - b), abs(b - d)) / max(abs(a), 1e-300)
+        if quantity == "contact_fraction" and f.speed_m_s == 0.0 and 0.0 < a < 1.0:
+            # the area counts grid points: a contact a few points wide can read the same on all
+            # three rungs (1, 2, 4 points) and look converged; it is known to one point at best
+            estimate = max(estimate, 1.0 / (a * f.x_m.size))
+        out.append(estimate)
     return out
 
 
