@@ -473,9 +473,9 @@ def _solve_speeds(profile, block, pressure, speeds, n, tol, workers=1, pool=None
     if pool is not None and len(jobs) > 1:
         return list(pool.map(_solve_one, jobs))
     if workers and workers > 1 and len(jobs) > 1:
-        from concurrent.futures import ProcessPoolExecutor
+        from labfric.processes import worker_pool
 
-        with ProcessPoolExecutor(max_workers=min(workers, len(jobs))) as own:
+        with worker_pool(min(workers, len(jobs))) as own:
             return list(own.map(_solve_one, jobs))
     return [_solve_one(j) for j in jobs]
 
@@ -506,7 +506,12 @@ def error_estimates(fine: list[SteadyContact], middle: list[SteadyContact],
             out.append(0.0)
             continue
         a, b, d = (getattr(s, quantity) for s in (f, m, c))
-        out.append(max(abs(a - b), abs(b - d)) / max(abs(a), 1e-300))
+        estimate = max(abs(a - b), abs(b - d)) / max(abs(a), 1e-300)
+        if quantity == "contact_fraction" and f.speed_m_s == 0.0 and 0.0 < a < 1.0:
+            # the area counts grid points: a contact a few points wide can read the same on all
+            # three rungs (1, 2, 4 points) and look converged; it is known to one point at best
+            estimate = max(estimate, 1.0 / (a * f.x_m.size))
+        out.append(estimate)
     return out
 
 
@@ -530,9 +535,9 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
 
     pool = None
     if workers and workers > 1 and len(speeds) > 1:
-        from concurrent.futures import ProcessPoolExecutor
+        from labfric.processes import worker_pool
 
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(speeds)))
+        pool = worker_pool(min(workers, len(speeds)))
 
     def rung(n):
         t = time.perf_counter()
@@ -560,15 +565,22 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
             n *= 4
             while True:
                 estimate, area = rung(n)
-                if max(estimate) <= tolerance or 2 * n > max_resolution:
+                if max(_governing(speeds, estimate, area)) <= tolerance or 2 * n > max_resolution:
                     break
                 n *= 2
     finally:
         if pool is not None:
             pool.shutdown()
     return HysteresisCurve(speeds, rungs[-1], n, estimate, area, ladder, tolerance,
-                           max(estimate) <= tolerance, time.perf_counter() - t0,
+                           max(_governing(speeds, estimate, area)) <= tolerance, time.perf_counter() - t0,
                            coarse=[rungs[-2], rungs[-3]])
+
+
+def _governing(speeds, mu_estimate, area_estimate) -> list[float]:
+    """What the ladder refines on, per speed: mu, except at v = 0 where mu is exactly 0 (an
+    elastic contact loses nothing) and its estimate converges trivially; there the contact area
+    (and with it the indentation) is the answer, and its estimate governs."""
+    return [a if v == 0.0 else e for v, e, a in zip(speeds, mu_estimate, area_estimate)]
 
 
 # ---------------------------------------------------------------------------------------------
