@@ -9,8 +9,8 @@ back instead), so one failing step never loses the others.
 
 Backends (``make_executor``):
 - ``serial``: in this process, one step after the other.
-- ``local``: a process pool on this machine's cores (``jobs`` processes; the children inherit the
-  parent's registry where the platform forks, and die with the parent).
+- ``local``: a process pool on this machine's cores (``jobs`` processes, ``labfric.processes``:
+  they die with the parent and, where the platform forks, inherit its registry).
 - ``dask``: a ``distributed`` cluster (``tcp://HOST:PORT``, or ``local`` for an in-process
   LocalCluster). Jobs travel by content: a read carries the file's bytes (and those of the files
   it depends on), every job carries the text of the ``--plugins-dir`` plugins, so the workers need
@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import hashlib
 import os
-import sys
 import tempfile
 import time
 import traceback
@@ -211,18 +210,6 @@ class SerialExecutor:
         pass
 
 
-def _worker_init() -> None:
-    """A pool worker dies with its parent (Linux), so a killed run leaves no processes behind."""
-    if sys.platform.startswith("linux"):
-        import ctypes
-        import signal
-
-        try:
-            ctypes.CDLL(None, use_errno=True).prctl(1, int(signal.SIGKILL), 0, 0, 0)  # PR_SET_PDEATHSIG
-        except Exception:
-            pass
-
-
 class PoolExecutor:
     """A process pool, started at the first job (a run whose steps are all stored starts none)."""
 
@@ -234,12 +221,10 @@ class PoolExecutor:
 
     def submit(self, job: Job):
         if self._pool is None:
-            import multiprocessing as mp
-            from concurrent.futures import ProcessPoolExecutor
+            from labfric.processes import worker_pool
 
-            method = "fork" if sys.platform.startswith("linux") else "spawn"
-            self._pool = ProcessPoolExecutor(self.workers, mp_context=mp.get_context(method),
-                                             initializer=_worker_init)
+            # workers die with this process; where the platform forks they inherit its registry
+            self._pool = worker_pool(self.workers)
         return self._pool.submit(compute, job)
 
     def wait_any(self, futures: list) -> list:
