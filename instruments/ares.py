@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -32,7 +33,7 @@ import pandas as pd
 
 from labfric import hookimpl
 from labfric.errors import InputError
-from labfric.measurement import Measurement
+from labfric.measurement import Measurement, ReaderWarning
 from labfric.reader import (Reader, column_to_si, detect_delimiter, guess_decimal, head_text, is_numeric_row,
                             load_text, parse_float, parse_option_float, split_fields)
 from labfric.units import normalise_unit
@@ -65,6 +66,10 @@ class _Block:
     rows: list[list[str]]
     first_line: int  # 1-based line of the first data row (for error messages)
     info: dict[str, str] = field(default_factory=dict)
+    #: 1-based file line of every data row
+    lines: list[int] = field(default_factory=list)
+    #: data rows were split on white space while names/units are tab-separated (Orchestrator)
+    whitespace_rows: bool = False
 
 
 def _fold(name: str) -> str:
@@ -123,9 +128,68 @@ class AresReader(Reader):
         if not blocks:
             raise InputError("no data found: expected ARES steps with a names row and numeric data rows", path)
         measurements = []
+        skipped: list[str] = []
+        empty: list[str] = []
         for block in blocks:
+            label = block.name or f"step {blocks.index(block) + 1}"
+            if not block.rows:
+                declared = block.info.get("Number of points")
+                empty.append(f"{label!r}" + (f" (declares {declared} points)" if declared else ""))
+                continue
+            why = self._not_oscillation(block)
+            if why:
+                skipped.append(f"{label!r} ({why})")
+                continue
             measurements += self._to_measurements(path, block, header, dialect, options, notes)
+        if not measurements:
+            if empty and not skipped:
+                raise InputError(f"no data rows: step {', '.join(empty)} holds none (truncated file?)", path)
+            kinds = ", ".join(skipped + [f"{e}: no data rows" for e in empty])
+            raise InputError(f"no oscillation sweep (no storage or loss modulus column) in any step: {kinds}; "
+                             "labfric reads oscillation (DMA) sweeps only", path)
+        instrument = self._instrument(header)
+        for m in measurements:
+            m.metadata["instrument"] = instrument
+            if skipped:
+                m.metadata["skipped_steps"] = skipped
+            if empty:
+                m.metadata["empty_steps"] = empty
+        if empty:
+            warnings.warn(f"{path}: step {', '.join(empty)} holds no data rows and is skipped", ReaderWarning)
         return measurements
+
+    @staticmethod
+    def _instrument(header: dict[str, str]) -> str:
+        """What the file says it came from (a Discovery HR writes the same TRIOS text as an ARES)."""
+        said = []
+        for wanted in ("instrument type", "instrument name"):
+            for key, value in header.items():
+                value = (value or "").strip()
+                if key.split("/")[-1].strip().lower() == wanted and value and value.lower() != "anonymous" \
+                        and value not in said:
+                    said.append(value)
+        if not said:
+            return "TA Instruments rheometer (instrument not named in the file)"
+        if any("ares" in v.lower() for v in said):
+            return "ARES (TA Instruments): " + ", ".join(said)
+        return "TA Instruments rheometer: " + ", ".join(said)
+
+    @staticmethod
+    def _not_oscillation(block: _Block) -> str | None:
+        """Why a step is not an oscillation sweep (None if it holds a storage or loss modulus)."""
+        folded = {_fold(nm) for nm in block.names}
+        mapped = {_NAME_TO_COLUMN.get(f) for f in folded}
+        if {"storage_modulus_Pa", "loss_modulus_Pa"} & mapped:
+            return None
+        low = (block.name or "").lower()
+        for word, what in (("creep", "a creep step"), ("flow", "a rotational flow step"),
+                           ("relaxation", "a stress relaxation step"), ("recovery", "a recovery step"),
+                           ("peak hold", "a peak hold step"), ("conditioning", "a conditioning step")):
+            if word in low:
+                return f"{what}, no moduli"
+        if "viscosity" in folded or "shear rate" in folded:
+            return "a rotational step (viscosity, shear rate), no moduli"
+        return "no storage or loss modulus column"
 
     # LIMS export: [Section] key<TAB>value ..., then [Step] blocks
     def _lims_blocks(self, path: Path, lines: list[str], header: dict[str, str]) -> list[_Block]:
@@ -161,12 +225,13 @@ class AresReader(Reader):
                 if not current.rows:
                     current.first_line = lineno
                 current.rows.append(fields[1:])
+                current.lines.append(lineno)
             else:
                 current.info[key] = "\t".join(fields[1:]).strip()
                 if key == "Step name":
                     current.name = current.info[key]
         del decimal
-        return [b for b in blocks if b.names or b.rows]
+        return [b for b in blocks if b.names or b.rows or b.info]
 
     # older TRIOS text / CSV: [step], step name, names row, units row, data
     def _trios_text_blocks(self, path: Path, lines: list[str], header: dict[str, str]) -> list[_Block]:
@@ -187,8 +252,8 @@ class AresReader(Reader):
                 step_name = split_fields(lines[i], delimiter)[0] if lines[i].strip() else ""
                 i += 1
                 block, i = self._table(path, lines, i, delimiter, step_name)
-                if block is not None:
-                    blocks.append(block)
+                blocks.append(block if block is not None else
+                              _Block(name=step_name, names=[], units=[], rows=[], first_line=i + 1))
                 continue
             if stripped and not blocks:
                 d = "\t" if "\t" in lines[i] else ("," if "," in lines[i] else None)
@@ -232,15 +297,24 @@ class AresReader(Reader):
                 i += 1
         start = i + 1
         rows: list[list[str]] = []
+        row_lines: list[int] = []
+        whitespace = False
         while i < n:
             line = lines[i]
             if not line.strip() or line.strip().lower() == "[step]":
                 break
-            rows.append(split_fields(line, delimiter))
+            fields = split_fields(line, delimiter)
+            if len(fields) == 1 and delimiter != " " and len(line.split()) > 1:
+                # Orchestrator: tab-separated names and units, space-aligned data
+                fields = line.split()
+                whitespace = True
+            rows.append(fields)
+            row_lines.append(i + 1)
             i += 1
         if not rows:
             return None, i
-        return _Block(name=step_name, names=names, units=units, rows=rows, first_line=start), i
+        return _Block(name=step_name, names=names, units=units, rows=rows, first_line=start,
+                      lines=row_lines, whitespace_rows=whitespace), i
 
     def _split_by_temperature(self, block: _Block) -> list[_Block]:
         """A short-name table with several temperatures one after another -> one block each."""
@@ -268,7 +342,8 @@ class AresReader(Reader):
         for g in groups:
             out.append(_Block(name="", names=block.names, units=block.units,
                               rows=[block.rows[k] for k in g], first_line=block.first_line + g[0],
-                              info=dict(block.info)))
+                              info=dict(block.info), lines=[block.lines[k] for k in g] if block.lines else [],
+                              whitespace_rows=block.whitespace_rows))
         return out
 
     # --- one block -> measurement ---------------------------------------------------------------
@@ -276,27 +351,41 @@ class AresReader(Reader):
                          options: dict, notes: list[str]) -> list[Measurement]:
         names = [nm.strip()[1:-1] if len(nm.strip()) >= 2 and nm.strip()[0] == nm.strip()[-1] == '"'
                  else nm.strip() for nm in block.names]
+        # a repeated name (Orchestrator's second 'Temp') must not overwrite the first column
+        seen: dict[str, int] = {}
+        for k, nm in enumerate(names):
+            if nm in seen:
+                seen[nm] += 1
+                names[k] = f"{nm} ({seen[nm]})"
+            else:
+                seen[nm] = 1
         width = len(names)
         units = (block.units + [""] * width)[:width]
         sample = [f for r in block.rows[:30] for f in r]
         decimal = guess_decimal(sample)
         columns: dict[str, np.ndarray] = {}
         text_columns: dict[str, list[str]] = {}
+        unparsed: dict[str, tuple[int, int]] = {}
         for k, nm in enumerate(names):
+            key = nm or f"column {k + 1}"
             raw = [r[k] if k < len(r) else "" for r in block.rows]
             values = [parse_float(v, decimal) for v in raw]
-            if all(v is None or (isinstance(v, float) and math.isnan(v) and not raw[j].strip())
-                   for j, v in enumerate(values)) and not any(s.strip() for s in raw):
-                columns[nm or f"column {k + 1}"] = np.full(len(raw), np.nan)
-            elif any(v is None for v in values):
-                text_columns[nm or f"column {k + 1}"] = raw
-            else:
-                columns[nm or f"column {k + 1}"] = np.array(values, dtype=float)
+            filled = [j for j, v in enumerate(raw) if v.strip()]
+            bad = [j for j in filled if values[j] is None]
+            if filled and len(bad) * 2 > len(filled):
+                text_columns[key] = raw  # a text column (dates, termination reasons)
+                continue
+            # a bad token spoils its cell, never its column
+            columns[key] = np.array([math.nan if v is None else v for v in values], dtype=float)
+            if bad:
+                unparsed[key] = (len(bad), bad[0])
         n = len(block.rows)
         if any(len(r) > width and any(f.strip() for f in r[width:]) for r in block.rows):
             bad = next(j for j, r in enumerate(block.rows) if len(r) > width and any(f.strip() for f in r[width:]))
             raise InputError(f"data row has {len(block.rows[bad])} fields, the names row {width}",
                              path, block.first_line + bad)
+        widest = max(len(r) for r in block.rows)
+        positional = block.whitespace_rows and widest < width
 
         # map canonical columns: the first matching name wins, Hz before rad/s for frequency
         chosen: dict[str, int] = {}
@@ -306,7 +395,8 @@ class AresReader(Reader):
             if col == "frequency_Hz" and len(candidates) > 1:
                 candidates.sort(key=lambda k: 0 if normalise_unit(units[k]) == "hz" else 1)
             for k in candidates:
-                if names[k] in columns:
+                # an empty copy (Orchestrator's second 'Temp', a name without values) is no source
+                if names[k] in columns and (np.isfinite(columns[names[k]]).any() or names[k] in unparsed):
                     chosen[col] = k
                     break
 
@@ -358,11 +448,19 @@ class AresReader(Reader):
             "original_units": original_units,
             "original_columns": {col: names[k] for col, k in chosen.items()},
         }
+        if positional:
+            metadata["column_alignment"] = (
+                f"data rows hold {widest} values for {width} names (space-aligned): values taken by "
+                f"position, the names after {names[widest - 1]!r} ({', '.join(names[widest:])}) left empty")
         if "Number of points" in block.info:
             try:
                 declared = int(float(block.info["Number of points"]))
                 metadata["declared_points"] = declared
-                if declared != n:
+                if declared > n:
+                    msg = f"step {block.name!r} declares {declared} points, {n} found"
+                    notes = notes + [msg]
+                    warnings.warn(f"{path}: {msg}", ReaderWarning)
+                elif declared != n:
                     notes = notes + [f"step {block.name!r} declares {declared} points, {n} found"]
             except ValueError:
                 pass
@@ -374,8 +472,11 @@ class AresReader(Reader):
             metadata["strain_amplitude"] = float(np.nanmedian(strain))
         step_header = dict(header)
         step_header.update({f"Step/{k}": v for k, v in block.info.items()})
+        rejected = {col: unparsed[names[k]] for col, k in chosen.items() if names[k] in unparsed}
         return [Measurement(kind=kind, data=frame, metadata=metadata, header=step_header,
-                            extra=extra, extra_units=extra_units, notes=list(notes))]
+                            extra=extra, extra_units=extra_units, notes=list(notes),
+                            row_lines=list(block.lines) if len(block.lines) == n else None,
+                            rejected_cells=rejected)]
 
     def _default_unit(self, col: str, name: str, options: dict) -> str:
         if col in ("storage_modulus_Pa", "loss_modulus_Pa"):

@@ -8,6 +8,7 @@ units, in ``Measurement.extra``.
 from __future__ import annotations
 
 import hashlib
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -45,6 +46,69 @@ OPTIONAL_COLUMNS: dict[str, tuple[tuple[str, str], ...]] = {
 
 #: Columns that hold text, not numbers.
 TEXT_COLUMNS = {"liquid", "phase"}
+
+#: What an instrument can measure: column -> (lowest, highest, lowest excluded). A cell outside is
+#: not a measurement (an overflow code, a unit slip, a damaged byte) and is dropped with a warning.
+#: Loss moduli may be negative (an inertia artefact a reader keeps); temperatures stay above
+#: absolute zero; frequencies are positive. The moduli bound (1e12 Pa, stiffer than diamond)
+#: catches instrument overflow codes (9.9e37) and kPa/MPa slips of 1e308.
+PHYSICAL_RANGE: dict[str, tuple[float, float, bool]] = {
+    "temperature_C": (-273.15, 3000.0, True),
+    "frequency_Hz": (0.0, 1e7, True),
+    "strain": (-1e3, 1e3, False),
+    "storage_modulus_Pa": (-1e12, 1e12, False),
+    "loss_modulus_Pa": (-1e12, 1e12, False),
+    "tan_delta": (-1e6, 1e6, False),
+    "time_s": (-1e10, 1e10, False),
+    "stress_Pa": (-1e12, 1e12, False),
+    "cycle": (-1e9, 1e9, False),
+    "force_N": (-1e7, 1e7, False),
+    "travel_m": (-1e3, 1e3, False),
+    "position_m": (-1e3, 1e3, False),
+    "velocity_m_s": (-1e3, 1e3, False),
+    "normal_force_N": (-1e7, 1e7, False),
+    "friction_force_N": (-1e7, 1e7, False),
+    "stroke": (-1e9, 1e9, False),
+    "indentation_m": (-1.0, 1.0, False),
+    "depth_m": (-10.0, 10.0, False),
+    "theta_deg": (0.0, 180.0, False),
+    "theta_left_deg": (0.0, 180.0, False),
+    "theta_right_deg": (0.0, 180.0, False),
+    "gamma_total_mN_m": (0.0, 1e4, False),
+    "gamma_dispersive_mN_m": (0.0, 1e4, False),
+    "gamma_polar_mN_m": (0.0, 1e4, False),
+    "x_m": (-1e3, 1e3, False),
+    "z_m": (-10.0, 10.0, False),
+    "mean_C": (-273.15, 3000.0, True),
+    "max_C": (-273.15, 3000.0, True),
+    "min_C": (-273.15, 3000.0, True),
+}
+
+#: A reduced frequency (master curve) spans many more decades than an instrument can excite.
+REDUCED_FREQUENCY_MAX_HZ = 1e40
+
+#: Per kind: columns a row cannot do without (the row is dropped when any is empty), and groups
+#: of which at least one must hold a value (the row is dropped when all are empty).
+ROW_NEEDS_ALL: dict[str, tuple[str, ...]] = {
+    "surface.profile": ("x_m", "z_m"),
+    # an over-range reading stays a NaN gap on the regular time grid (the logger wrote it so)
+    "indentation.timeseries": ("time_s",),
+    "wetting.wilhelmy": ("depth_m", "force_N"),
+    "wetting.contact_angles": ("theta_deg",),
+    "quasistatic.stress_strain": ("strain", "stress_Pa"),
+}
+ROW_NEEDS_ANY: dict[str, tuple[str, ...]] = {
+    **{kind: ("storage_modulus_Pa", "loss_modulus_Pa")
+       for kind in ("dma.frequency_sweep", "dma.temperature_sweep", "dma.strain_sweep")},
+    "friction.run": ("normal_force_N", "friction_force_N"),
+}
+#: The swept variable of each DMA kind: a sweep without it is no sweep.
+SWEPT_COLUMN = {"dma.frequency_sweep": "frequency_Hz", "dma.temperature_sweep": "temperature_C",
+                "dma.strain_sweep": "strain"}
+
+
+class ReaderWarning(UserWarning):
+    """A reader dropped or doubted part of a file (bad cells, fewer rows than declared)."""
 
 
 def canonical_columns(kind: str) -> list[str]:
@@ -114,6 +178,11 @@ class Measurement:
     extra_units: dict[str, str] = field(default_factory=dict)
     arrays: dict[str, np.ndarray] = field(default_factory=dict)
     notes: list[str] = field(default_factory=list)
+    #: 1-based line in the file of each data row, where the reader knows it (for messages)
+    row_lines: list[int] | None = None
+    #: cells the reader could not parse as numbers, column -> (count, first row index); merged
+    #: into the one warning ``validate`` gives
+    rejected_cells: dict[str, tuple[int, int]] = field(default_factory=dict)
 
     def __post_init__(self):
         if not self.units:
@@ -134,7 +203,10 @@ class Measurement:
         return int(len(self.data))
 
     def validate(self) -> None:
-        """Raise InputError if the canonical columns are missing or not numeric."""
+        """Raise InputError if the canonical columns are missing or not numeric; drop cells that
+        are not finite physical values (one warning counts them and names the first line); raise
+        InputError when a column the file holds, or the sweep needs, is left empty, or no row is
+        left. The one validation every reader's output goes through (the registry calls it)."""
         path = self.provenance.path if self.provenance else None
         if self.kind not in CANONICAL_COLUMNS:
             raise InputError(f"reader produced unknown measurement kind {self.kind!r}", path)
@@ -146,6 +218,114 @@ class Measurement:
                 continue
             if not pd.api.types.is_numeric_dtype(self.data[col]):
                 raise InputError(f"column {col!r} is not numeric", path)
+        if self.kind == "thermal.frames":
+            self._validate_frames(path)
+            return
+        self._drop_bad_cells(path)
+
+    def _where(self, row: int) -> str:
+        if self.row_lines is not None and 0 <= row < len(self.row_lines):
+            return f"line {int(self.row_lines[row])}"
+        return f"data row {row + 1}"
+
+    def _drop_bad_cells(self, path: str | None) -> None:
+        data = self.data.copy()
+        n = len(data)
+        step = self.metadata.get("step_name")
+        what = f"step {step!r}: " if step else ""
+        if n == 0:
+            raise InputError(f"{what}no data rows (a {self.kind} needs at least one)", path)
+        had_values: dict[str, bool] = {}
+        bad_counts: dict[str, int] = {}
+        first_bad: list[int] = []
+        for col, (count, first) in self.rejected_cells.items():
+            if count:
+                bad_counts[col] = bad_counts.get(col, 0) + int(count)
+                first_bad.append(int(first))
+        for col in data.columns:
+            if col in TEXT_COLUMNS or not pd.api.types.is_numeric_dtype(data[col]):
+                continue
+            values = data[col].to_numpy(dtype=float, copy=True)
+            present = ~np.isnan(values)
+            had_values[col] = bool(present.any()) or bad_counts.get(col, 0) > 0
+            lo, hi, open_low = PHYSICAL_RANGE.get(col, (-np.inf, np.inf, False))
+            if col == "frequency_Hz" and self.metadata.get("frequency_is_reduced"):
+                hi = REDUCED_FREQUENCY_MAX_HZ
+            with np.errstate(invalid="ignore"):
+                inside = np.isfinite(values) & (values < hi if np.isfinite(hi) else True)
+                inside &= (values > lo) if open_low else (values >= lo)
+            bad = present & ~inside
+            if bad.any():
+                values[bad] = np.nan
+                data[col] = values
+                bad_counts[col] = bad_counts.get(col, 0) + int(bad.sum())
+                first_bad.append(int(np.flatnonzero(bad)[0]))
+        keep = np.ones(n, dtype=bool)
+        for col in ROW_NEEDS_ALL.get(self.kind, ()):
+            if col in data.columns:
+                keep &= data[col].notna().to_numpy()
+        any_of = [c for c in ROW_NEEDS_ANY.get(self.kind, ()) if c in data.columns]
+        if any_of:
+            keep &= data[any_of].notna().any(axis=1).to_numpy()
+        # columns the file held (or the sweep needs) that no longer hold a value are an error:
+        # a table of NaN is never a measurement
+        original = self.metadata.get("original_columns") or {}
+        needed = set(original) | set(ROW_NEEDS_ALL.get(self.kind, ())) | set(canonical_columns(self.kind)) \
+            if self.kind in ("indentation.timeseries",) else set(original) | set(ROW_NEEDS_ALL.get(self.kind, ()))
+        if self.kind in SWEPT_COLUMN:
+            needed.add(SWEPT_COLUMN[self.kind])
+        for col in data.columns:
+            if col in TEXT_COLUMNS or col not in had_values:
+                continue
+            left = data[col].to_numpy(dtype=float)[keep]
+            if np.isnan(left).all() and (col in needed or had_values[col]):
+                if col in needed and not had_values[col]:
+                    why = "holds no values"
+                else:
+                    why = "holds no finite value within the physical range"
+                name = original.get(col)
+                label = f"{col!r}" + (f" (file column {name!r})" if name and name != col else "")
+                raise InputError(f"{what}column {label} {why}", path)
+        if any_of and not data[any_of].notna().to_numpy()[keep].any():
+            raise InputError(f"{what}no {' or '.join(any_of)} value in any row", path)
+        if not keep.any():
+            raise InputError(f"{what}no data row holds all of {', '.join(ROW_NEEDS_ALL.get(self.kind, ()))}", path)
+        dropped_rows = int((~keep).sum())
+        if bad_counts or dropped_rows:
+            first = min(first_bad) if first_bad else int(np.flatnonzero(~keep)[0])
+            cells = sum(bad_counts.values())
+            detail = ", ".join(f"{c} {k}" for c, k in bad_counts.items())
+            if cells:
+                msg = (f"{what}{cells} cell(s) not a finite physical value dropped ({detail}), "
+                       f"first at {self._where(first)}")
+                if dropped_rows:
+                    msg += f"; {dropped_rows} of {n} row(s) left without a value dropped"
+            else:
+                msg = (f"{what}{dropped_rows} of {n} row(s) without a value (empty or over-range "
+                       f"cells) dropped, first at {self._where(first)}")
+            self.notes.append(msg)
+            warnings.warn(f"{path}: {msg}" if path else msg, ReaderWarning, stacklevel=3)
+        if dropped_rows:
+            data = data[keep].reset_index(drop=True)
+            if self.extra is not None and len(self.extra) == n:
+                self.extra = self.extra[keep].reset_index(drop=True)
+            if self.row_lines is not None and len(self.row_lines) == n:
+                self.row_lines = [ln for ln, k in zip(self.row_lines, keep) if k]
+        self.data = data
+
+    def _validate_frames(self, path: str | None) -> None:
+        frames = self.arrays.get("frames")
+        if frames is None or frames.size == 0:
+            raise InputError("no frames found", path)
+        with np.errstate(invalid="ignore"):
+            bad = ~np.isfinite(frames) | (frames <= -273.15) | (frames > 3000.0)
+        if bad.all():
+            raise InputError("no pixel holds a finite temperature above absolute zero", path)
+        if bad.any():
+            self.arrays["frames"] = np.where(bad, np.nan, frames)
+            msg = f"{int(bad.sum())} pixel(s) not a finite temperature above absolute zero set empty"
+            self.notes.append(msg)
+            warnings.warn(f"{path}: {msg}" if path else msg, ReaderWarning, stacklevel=3)
 
     def summary(self) -> dict[str, Any]:
         """The JSON object of ``labfric read --json``."""
