@@ -307,7 +307,13 @@ class LaserIndentationReader(Reader):
             if not following:
                 raise InputError(f"no readings after the names row {line.strip()!r} (file truncated?)",
                                  path, line=i + 1)
-            if all(len(split_fields(ln, delimiter)) == len(kinds) for ln in following):
+            # the names row is found by what follows it, not by its position: a header line such
+            # as 'Head,LK-G32' before 'No.,OUT1(mm)' has two fields too, but no readings follow it
+            if not all(len(split_fields(ln, delimiter)) == len(kinds) for ln in following):
+                continue
+            decimal = guess_decimal([f for ln in following for f in split_fields(ln, delimiter)])
+            if all(_parse_time_token(f, decimal) is not None
+                   for ln in following for f in split_fields(ln, delimiter)):
                 return i, delimiter, kinds
         raise InputError("no names row found: expected a laser log with a row such as 'No.,OUT1(mm)' or "
                          "'Time [s],Displacement [mm]' followed by readings", path)

@@ -48,8 +48,10 @@ _BINARY_FORMATS = {".frt": (b"FRTM_",), ".vk4": (b"VK4_",)}
 _COMMENT = ("#", "%")
 
 # lengths the core unit table lacks or spells otherwise (Dektak writes Å, sometimes 'A' or 'ang')
-_EXTRA_LENGTHS = {"å": 1e-10, "a": 1e-10, "ang": 1e-10, "angstrom": 1e-10,
-                  "micron": 1e-6, "microns": 1e-6, "mum": 1e-6, "mu": 1e-6, "μ": 1e-6, "µ": 1e-6}
+_EXTRA_LENGTHS = {"å": 1e-10, "a": 1e-10, "ang": 1e-10, "angstrom": 1e-10, "angstroms": 1e-10,
+                  "micron": 1e-6, "microns": 1e-6, "mum": 1e-6, "mu": 1e-6, "μ": 1e-6, "µ": 1e-6,
+                  "micrometer": 1e-6, "micrometers": 1e-6, "micrometre": 1e-6, "nanometer": 1e-9,
+                  "nanometers": 1e-9, "millimeter": 1e-3, "millimeters": 1e-3}
 _X_NAMES = ("x", "position", "distance", "lateral", "length", "horizontal distance", "scan position",
             "lateral position")
 _Z_NAMES = ("z", "height", "heights", "profile", "y", "h", "raw data", "total profile", "elevation",
@@ -82,13 +84,39 @@ def _units_from_text(text: str) -> tuple[str | None, str | None]:
     return x_unit, z_unit
 
 
+def _name_and_unit(field: str) -> tuple[str, str]:
+    """'Lateral(µm)' -> ('Lateral', 'µm'); the real Dektak CSV writes the unit as a last word:
+    'Lateral um' -> ('Lateral', 'um'), 'Raw Micrometer' -> ('Raw', 'Micrometer')."""
+    name, unit = split_name_unit(field)
+    if unit:
+        return name, unit
+    words = field.strip().split()
+    if len(words) > 1 and length_factor(words[-1]) is not None and words[-1].lower() not in ("a", "mu"):
+        return " ".join(words[:-1]), words[-1]
+    return field.strip(), ""
+
+
 def _dektak_names_row(fields: list[str]) -> bool:
     if len(fields) < 2:
         return False
-    first = _fold(split_name_unit(fields[0])[0])
-    second = _fold(split_name_unit(fields[1])[0])
+    first = _fold(_name_and_unit(fields[0])[0])
+    second = _fold(_name_and_unit(fields[1])[0])
     return (first == "horizontal distance" and second in ("raw data", "normal data", "height")) or \
-        (first.startswith("lateral") and second in ("total profile", "profile", "raw data", "height"))
+        (first.startswith("lateral") and second in ("total profile", "profile", "raw data", "height", "raw",
+                                                      "normal", "raw profile"))
+
+
+#: Section titles of the real Dektak CSV (the sections hold ``key,value`` lines)
+_DEKTAK_SECTIONS = ("scan parameters", "analytical results", "scan data")
+
+
+def _stylus_radius_m(text: str) -> float | None:
+    """'Radius: 2.5 µm' -> 2.5e-6."""
+    m = re.search(r"radius\s*:?\s*([-+]?\d+(?:[.,]\d+)?)\s*([^\s,]+)", text, re.IGNORECASE)
+    if not m:
+        return None
+    factor = length_factor(m.group(2))
+    return None if factor is None else float(m.group(1).replace(",", ".")) * factor
 
 
 def _is_gwyddion(lines: list[str]) -> bool:
@@ -291,15 +319,24 @@ class ProfilometerReader(Reader):
     def _read_dektak(self, path: Path, lines: list[str], names_at: int, delimiter: str, options: dict,
                      notes: list[str]) -> list[Measurement]:
         header: dict[str, str] = {}
+        section = ""
+        sections: dict[str, dict[str, str]] = {}
         for ln in lines[:names_at]:
             fields = split_fields(ln, ",")
-            if fields and fields[0].strip():
-                value = " ".join(f for f in fields[1:] if f).strip()
-                header[fields[0].strip()] = value
+            if not fields or not fields[0].strip():
+                continue
+            if fields[0].strip().lower() in _DEKTAK_SECTIONS and not any(f.strip() for f in fields[1:]):
+                section = fields[0].strip()
+                continue
+            value = " ".join(f for f in fields[1:] if f).strip()
+            if section.lower() == "analytical results" and len(fields) > 2:
+                value = ",".join(fields[1:]).strip(",")
+            header[f"{section}/{fields[0].strip()}" if section else fields[0].strip()] = value
+            sections.setdefault(section, {})[fields[0].strip()] = value
         names = [f for f in split_fields(lines[names_at], delimiter)]
         while names and not names[-1]:
             names.pop()
-        units = [split_name_unit(nm)[1] for nm in names]
+        units = [_name_and_unit(nm)[1] for nm in names]
         i = names_at + 1
         if i < len(lines):
             cand = split_fields(lines[i], delimiter)
@@ -327,6 +364,18 @@ class ProfilometerReader(Reader):
         for key in ("Sample Name", "Date", "Stylus Force", "Stylus Type"):
             if key in header:
                 m.metadata[key.lower().replace(" ", "_")] = header[key]
+        scan = sections.get("Scan Parameters")
+        if scan:
+            m.metadata["scan_parameters"] = dict(scan)
+            if "Stylus" in scan:
+                m.metadata["stylus"] = scan["Stylus"]
+                radius = _stylus_radius_m(scan["Stylus"])
+                if radius is not None:
+                    m.metadata["stylus_radius_m"] = radius
+            if "Force" in scan:
+                m.metadata["stylus_force"] = scan["Force"]
+        if sections.get("Analytical Results"):
+            m.metadata["analytical_results"] = dict(sections["Analytical Results"])
         return [m]
 
     # SurfaceTopography (optional)

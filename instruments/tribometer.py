@@ -66,7 +66,7 @@ import pandas as pd
 
 from labfric import hookimpl
 from labfric.errors import InputError
-from labfric.measurement import Measurement
+from labfric.measurement import ReaderWarning, Measurement
 from labfric.reader import (OVER_RANGE_TOKENS, Reader, guess_decimal, head_text, is_binary,
                             read_head, split_name_unit)
 from labfric.units import factor_to_si, known_unit, normalise_unit, si_unit, to_si
@@ -494,7 +494,16 @@ def _line_number(buf, offset: int) -> int:
 
 
 def _decode_line(raw: bytes, encoding: str) -> str:
-    return raw.decode(encoding, errors="replace").rstrip("\r\n")
+    return _decode_text(raw, encoding).rstrip("\r\n")
+
+
+def _decode_text(raw: bytes, encoding: str) -> str:
+    """Text in the file's encoding; a line that is not (cp1252 names in a segment header of a file
+    whose first header is plain ASCII) falls back to cp1252 instead of replacement characters."""
+    try:
+        return raw.decode(encoding)
+    except UnicodeDecodeError:
+        return raw.decode("cp1252", errors="replace")
 
 
 def _is_number(token: str) -> bool:
@@ -860,9 +869,9 @@ class TribometerReader(Reader):
         floor = header_end
         for mark in marks:
             start = self._header_start(buf, mark, floor, sep)
-            block = buf[start:mark].decode(encoding, errors="replace")
+            block = bytes(buf[start:mark])
             seg_header: dict[str, list[str]] = {}
-            for line in block.splitlines():
+            for line in (_decode_text(raw, encoding) for raw in block.splitlines()):
                 fields = _split(line.rstrip("\r\n"), sep)
                 if fields and fields[0].strip() and not fields[0].strip().startswith("***"):
                     seg_header[fields[0].strip()] = [f.strip() for f in fields]
@@ -947,6 +956,10 @@ class TribometerReader(Reader):
             declared.append(samples)
             if samples is not None and samples != n:
                 notes.append(f"segment {k + 1} declares Samples {samples}, {n} rows found")
+                if samples > n:
+                    # real LabVIEW files declare wrong counts too: a warning, not an error
+                    warnings.warn(f"{path}: segment {k + 1} declares Samples {samples}, {n} rows found "
+                                  "(truncated file?)", ReaderWarning)
             dt = _float_or_none(first("Delta_X"))
             x0 = _float_or_none(first("X0")) or 0.0
             clock = _parse_clock(first("Date"), first("Time"))
@@ -1335,10 +1348,13 @@ class TribometerReader(Reader):
         if opts is not None and col in opts.units:
             return opts.units[col]
         _, bracket = split_name_unit(name)
-        if bracket:
-            return bracket
         unit = table.units.get(name)
-        return unit if unit is not None and _clean_unit(unit) != "" else None
+        labelled = unit is not None and _clean_unit(unit) != ""
+        # brackets in a name are not always a unit ('Excitation (Trigger)'): a bracket that is no
+        # unit gives way to the file's Y_Unit_Label
+        if bracket and (known_unit(_clean_unit(bracket)) or not labelled):
+            return bracket
+        return unit if labelled else None
 
     def _to_si(self, path: Path, col: str, name: str, raw: np.ndarray, table: _Table, opts: _Options,
                notes: list[str]) -> tuple[np.ndarray, str]:
