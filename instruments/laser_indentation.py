@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import math
 import re
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -35,7 +36,7 @@ import pandas as pd
 
 from labfric import hookimpl
 from labfric.errors import InputError
-from labfric.measurement import Measurement
+from labfric.measurement import Measurement, ReaderWarning
 from labfric.reader import (Reader, detect_delimiter, guess_decimal, head_text, load_text, parse_float,
                             parse_option_float, split_fields, split_name_unit)
 from labfric.units import factor_to_si, normalise_unit
@@ -206,6 +207,7 @@ class LaserIndentationReader(Reader):
             decimal = "."
 
         columns: list[list[float]] = [[] for _ in names]
+        unparsed: dict[str, list[int]] = {}
         for lineno, line in data_lines:
             fields = split_fields(line, delimiter)
             if len(fields) != len(names):
@@ -216,12 +218,18 @@ class LaserIndentationReader(Reader):
                 value = (_parse_time_token(token, decimal) if kinds[j] == "time"
                          else parse_float(token, decimal))
                 if value is None:
-                    raise InputError(f"expected a number or an over-range token in column {names[j]!r}, "
-                                     f"found {token.strip()!r}", path, line=lineno)
+                    if kinds[j] in ("time", "index"):  # no time for this reading: not a reading
+                        raise InputError(f"expected a number in column {names[j]!r}, found {token.strip()!r}",
+                                         path, line=lineno)
+                    # a bad token spoils its cell, never its column (the validation counts it)
+                    unparsed.setdefault(names[j], []).append(len(columns[j]))
+                    value = float("nan")
                 columns[j].append(value)
         if declared_count is not None and len(data_lines) < declared_count:
-            raise InputError(f"file truncated: the header declares {declared_count} readings, "
-                             f"found {len(data_lines)}", path, line=data_lines[-1][0])
+            # a partial file still holds readings: a warning that says declared and found
+            msg = f"the header declares {declared_count} readings, {len(data_lines)} found (truncated file?)"
+            notes.append(msg)
+            warnings.warn(f"{path}: {msg}", ReaderWarning)
         if len(data_lines) < 3:
             raise InputError(f"only {len(data_lines)} reading(s): expected a time series", path)
         arrays = {name: np.asarray(col, dtype=float) for name, col in zip(names, columns)}
@@ -253,7 +261,7 @@ class LaserIndentationReader(Reader):
             bad = int(np.argmax(np.diff(time_s) <= 0)) + 1
             raise InputError("time does not increase", path, line=data_lines[bad][0])
 
-        over_range = int(np.count_nonzero(~np.isfinite(reading)))
+        over_range = int(np.count_nonzero(~np.isfinite(reading))) - len(unparsed.get(sensor, []))
         data = pd.DataFrame({"time_s": time_s, "indentation_m": sign * reading_m})
         # everything but the time column, under its own name: the reading as written, No., other OUTs
         extra = pd.DataFrame({name: arrays[name] for name, kind in zip(names, kinds) if kind != "time"})
@@ -276,9 +284,11 @@ class LaserIndentationReader(Reader):
             metadata["mm_per_volt"] = mm_per_volt
         if over_range:
             notes.append(f"{over_range} over-range reading(s) (e.g. +FFFFFF) kept as NaN")
+        rejected = {"indentation_m": (len(unparsed[sensor]), unparsed[sensor][0])} if sensor in unparsed else {}
         return [Measurement(kind="indentation.timeseries", data=data,
                             units={"time_s": "s", "indentation_m": "m"}, metadata=metadata,
-                            header=header, extra=extra, extra_units=extra_units, notes=notes)]
+                            header=header, extra=extra, extra_units=extra_units, notes=notes,
+                            row_lines=[ln for ln, _ in data_lines], rejected_cells=rejected)]
 
     # --- parts --------------------------------------------------------------------------------
     @staticmethod
@@ -312,8 +322,7 @@ class LaserIndentationReader(Reader):
             if not all(len(split_fields(ln, delimiter)) == len(kinds) for ln in following):
                 continue
             decimal = guess_decimal([f for ln in following for f in split_fields(ln, delimiter)])
-            if all(_parse_time_token(f, decimal) is not None
-                   for ln in following for f in split_fields(ln, delimiter)):
+            if all(_parse_time_token(f, decimal) is not None for f in split_fields(following[0], delimiter)):
                 return i, delimiter, kinds
         raise InputError("no names row found: expected a laser log with a row such as 'No.,OUT1(mm)' or "
                          "'Time [s],Displacement [mm]' followed by readings", path)

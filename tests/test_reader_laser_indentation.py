@@ -207,7 +207,7 @@ def truncated_variants(text: str) -> dict[str, str]:
             "in the middle of a row": "".join(lines[:names + 500]) + lines[names + 500][:3]}
 
 
-@pytest.mark.parametrize("where", ["in the header", "after the names row", "at a row boundary", "in the middle of a row"])
+@pytest.mark.parametrize("where", ["in the header", "after the names row", "in the middle of a row"])
 def test_truncated_files_raise_input_error(reader, generated, tmp_path, where):
     text = generated["laser_indentation_navigator.csv"].read_text()
     path = write(tmp_path, "cut.csv", truncated_variants(text)[where])
@@ -215,12 +215,38 @@ def test_truncated_files_raise_input_error(reader, generated, tmp_path, where):
         reader.read(path)
 
 
-def test_garbage_in_a_row_names_the_line(reader, tmp_path):
+def test_a_file_cut_at_a_row_boundary_reads_with_a_warning_of_declared_and_found(registry, generated, tmp_path):
+    """Fewer readings than the header declares: a warning that says both counts, not an error
+    (loggers stopped early still hold good readings)."""
+    text = generated["laser_indentation_navigator.csv"].read_text()
+    lines = text.splitlines(keepends=True)
+    names = next(i for i, ln in enumerate(lines) if ln.startswith("No.,"))
+    declared = int(next(ln for ln in lines if ln.startswith("Number of data,")).split(",")[1])
+    path = write(tmp_path, "cut.csv", truncated_variants(text)["at a row boundary"])
+    with pytest.warns(UserWarning, match=f"declares {declared} readings, 499 found"):
+        (m,) = registry.read(path)
+    assert m.n_rows == 499 == names + 500 - (names + 1)
+
+
+def test_garbage_in_a_row_spoils_only_its_cell_and_names_the_line(registry, tmp_path):
     path = write(tmp_path, "g.csv", "Keyence LK-G5000\nSampling cycle,1ms\nNo.,OUT1(mm)\n"
                  "1,+00.1000\n2,+00.1001\n3,abc\n4,+00.1003\n")
-    with pytest.raises(InputError) as err:
-        reader.read(path)
-    assert err.value.line == 6 and "abc" in err.value.message
+    with pytest.warns(UserWarning, match=r"1 cell\(s\) not a finite physical value dropped \(indentation_m 1\), first at line 6"):
+        (m,) = registry.read(path, reader="laser_indentation")
+    d = m.data["indentation_m"].to_numpy()
+    # sign -1 (into the cavity), mm -> m; the bad cell alone is empty
+    np.testing.assert_allclose(d[[0, 1, 3]], [-0.1000e-3, -0.1001e-3, -0.1003e-3])
+    assert np.isnan(d[2]) and m.metadata["n_over_range"] == 0
+
+
+def test_a_header_line_before_the_names_row_is_not_taken_for_it(registry, generated, tmp_path):
+    """'Head,LK-G32' has two fields like 'No.,OUT1(mm)'; the names row is the one readings follow."""
+    text = generated["laser_indentation_navigator.csv"].read_text()
+    n_readings = sum(1 for ln in text.splitlines()[text.splitlines().index("No.,OUT1(mm)") + 1:] if ln.strip())
+    path = write(tmp_path, "head.csv", text.replace("No.,OUT1(mm)", "Head,LK-G32\nNo.,OUT1(mm)", 1))
+    (m,) = registry.read(path)
+    assert m.n_rows == n_readings and m.metadata["original_column"] == "OUT1(mm)"
+    assert m.header.get("Head") == "LK-G32"
 
 
 @pytest.mark.parametrize("content", [b"", b"\x00\x01\x02garbage\xff" * 50, b"hello world\nno numbers here\n"])
