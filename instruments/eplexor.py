@@ -37,7 +37,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.errors import InputError
 from labfric.measurement import Measurement
-from labfric.reader import Reader, parse_float, parse_option_float, read_head, split_name_unit
+from labfric.reader import Reader, parse_float, parse_option_float, read_head, read_workbook, split_name_unit
 from labfric.units import to_si
 
 OLE_MAGIC = b"\xd0\xcf\x11\xe0\xa1\xb1\x1a\xe1"
@@ -144,13 +144,11 @@ class EplexorReader(Reader):
             return 0.7
         return 0.0
 
-    @staticmethod
-    def _sniff_sheet_names(path: Path) -> float:
-        """Sheet names from the workbook globals, when they were not in the first bytes."""
-        from python_calamine import CalamineWorkbook
-
-        names = {_fold(n) for n in CalamineWorkbook.from_path(str(path)).sheet_names}
-        return 0.9 if {DATA_SHEET, HEADER_SHEET} <= names else 0.0
+    @classmethod
+    def _sniff_sheet_names(cls, path: Path) -> float:
+        """Sheet names further into the workbook globals (bytes only: sniffing never runs the
+        spreadsheet engine, which may abort on a damaged file)."""
+        return 0.9 * (cls._sniff_names(read_head(path, SNIFF_BYTES * 16)) >= 0.95)
 
     # --- reading ------------------------------------------------------------------------------
     def read(self, path: Path, **options) -> list[Measurement]:
@@ -182,11 +180,17 @@ class EplexorReader(Reader):
         n = len(next(iter(values.values()))) if values else 0
         data: dict[str, np.ndarray] = {}
         original_units: dict[str, str] = {}
+        rejected: dict[str, list[int]] = {}
         for col, k in chosen.items():
             if k in texts:
-                bad = texts[k]
-                raise InputError(f"column {names[k]!r} holds {bad[1]!r}, expected a number", path,
-                                 first_row + bad[0], names[k])
+                bad_rows, first_bad, cells = texts[k]
+                if len(bad_rows) * 2 > len(cells):
+                    raise InputError(f"column {names[k]!r} holds text ({first_bad!r}), expected numbers", path,
+                                     first_row + bad_rows[0], names[k])
+                # a bad token spoils its cell, never its column (the validation counts it)
+                values[k] = np.array([math.nan if j in set(bad_rows) else (_number(c) if c else math.nan)
+                                      for j, c in enumerate(cells)], dtype=float)
+                rejected[col] = bad_rows
             unit = units[k] if k < len(units) and units[k] else _DEFAULT_UNITS[col]
             si = to_si(values[k], unit, _EXPECTED_SI[col])
             if si is None:
@@ -207,8 +211,16 @@ class EplexorReader(Reader):
         extra = pd.DataFrame(extra_columns, index=frame.index)
         extra_units = {names[k]: (units[k] if k < len(units) else "") for k in range(len(names))
                        if k not in used and names[k]}
+        # which cells held a bad token, aligned with the rows (for the validation's one warning)
+        bad_cells = pd.DataFrame({col: np.isin(np.arange(n), rows) for col, rows in rejected.items()},
+                                 index=frame.index)
         if not keep.all():
             frame, extra = frame[keep].reset_index(drop=True), extra[keep.to_numpy()].reset_index(drop=True)
+            bad_cells = bad_cells[keep.to_numpy()].reset_index(drop=True)
+
+        def rejected_in(mask: pd.DataFrame) -> dict[str, tuple[int, int]]:
+            return {col: (int(mask[col].sum()), int(np.flatnonzero(mask[col].to_numpy())[0]))
+                    for col in mask.columns if mask[col].any()}
         if frame.empty:
             raise InputError("'Exported Data' has no data rows", path, first_row)
 
@@ -234,7 +246,7 @@ class EplexorReader(Reader):
                         "reference_temperature_C": shifts["reference_temperature_C"],
                         "frequency_is_reduced": True, "vendor_shifts": shifts}
             return [Measurement(kind="dma.frequency_sweep", data=frame, metadata=metadata, header=dict(header),
-                                extra=extra, extra_units=dict(extra_units),
+                                extra=extra, extra_units=dict(extra_units), rejected_cells=rejected_in(bad_cells),
                                 notes=notes + ["master curve: frequency_Hz is the reduced frequency a_T f at the "
                                                "vendor's reference temperature"])]
         tolerance = parse_option_float(options, "temperature_tolerance_K", path)
@@ -264,7 +276,8 @@ class EplexorReader(Reader):
                 metadata["strain_amplitude"] = float(np.nanmedian(strain))
             measurements.append(Measurement(kind=kind, data=part, metadata=metadata, header=dict(header),
                                             extra=extra.iloc[g].reset_index(drop=True), extra_units=dict(extra_units),
-                                            notes=list(notes)))
+                                            notes=list(notes),
+                                            rejected_cells=rejected_in(bad_cells.iloc[g].reset_index(drop=True))))
         return measurements
 
     # --- workbook -----------------------------------------------------------------------------
@@ -275,17 +288,10 @@ class EplexorReader(Reader):
             raise InputError("file is empty", path)
         if not (head.startswith(OLE_MAGIC) or head.startswith(ZIP_MAGIC)):
             raise InputError("not an Excel workbook (expected an Eplexor .xls/.xlsx export)", path)
-        try:
-            from python_calamine import CalamineWorkbook
-
-            wb = CalamineWorkbook.from_path(str(path))
-            sheets = {}
-            for name in wb.sheet_names:
-                sheets.setdefault(_fold(name), wb.get_sheet_by_name(name).to_python())
-        except InputError:
-            raise
-        except Exception as exc:  # calamine's errors for truncated or foreign workbooks
-            raise InputError(f"Excel workbook cannot be read ({type(exc).__name__}: {exc})", path) from None
+        sheets: dict[str, list[list]] = {}
+        # the engine runs bounded in a child process: a damaged workbook cannot take labfric down
+        for name, rows in read_workbook(path).items():
+            sheets.setdefault(_fold(name), rows)
         return sheets
 
     @staticmethod
@@ -313,11 +319,11 @@ class EplexorReader(Reader):
         for k in range(len(names)):
             column = [r[k] if k < len(r) else None for r in body]
             numbers = [_number(c) if _cell(c) else math.nan for c in column]
-            bad = next((j for j, v in enumerate(numbers) if v is None), None)
-            if bad is None:
+            bad = [j for j, v in enumerate(numbers) if v is None]
+            if not bad:
                 values[k] = np.array(numbers, dtype=float)
             else:
-                texts[k] = (bad, _cell(column[bad]), [_cell(c) for c in column])
+                texts[k] = (bad, _cell(column[bad[0]]), [_cell(c) for c in column])
         return names, units, values, texts, start + 1
 
     @staticmethod

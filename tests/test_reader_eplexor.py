@@ -227,9 +227,19 @@ def test_malformed_inputs_raise_input_error(tmp_path):
     with pytest.raises(InputError, match="Exported Data"):
         reader.read(no_data_sheet)
     text_cell = _eplexor_xlsx(tmp_path / "textcell.xlsx", "Temp. Freq. Sweep", ["f", "T", "E'", "E''"],
-                              ["Hz", "°C", "MPa", "MPa"], [[1, 20, 5, 1], [2, 20, "over", 1]])
+                              ["Hz", "°C", "MPa", "MPa"], [[1, 20, 5, 1], [2, 20, "over", 1], [3, 20, 6, 1]])
+    # a bad token spoils its cell, never its column: E' of the second row alone is dropped
+    from labfric.registry import build_registry
+
+    with pytest.warns(UserWarning, match=r"1 cell\(s\) not a finite physical value dropped \(storage_modulus_Pa 1\)"):
+        (m,) = build_registry().read(text_cell)
+    np.testing.assert_allclose(m.data["storage_modulus_Pa"].to_numpy()[[0, 2]], [5e6, 6e6])
+    assert np.isnan(m.data["storage_modulus_Pa"].to_numpy()[1])
+    np.testing.assert_allclose(m.data["loss_modulus_Pa"], [1e6, 1e6, 1e6])
+    all_text = _eplexor_xlsx(tmp_path / "alltext.xlsx", "Temp. Freq. Sweep", ["f", "T", "E'", "E''"],
+                             ["Hz", "°C", "MPa", "MPa"], [[1, 20, "over", 1], [2, 20, "over", 1]])
     with pytest.raises(InputError, match="over"):
-        reader.read(text_cell)
+        reader.read(all_text)
     no_modulus = _eplexor_xlsx(tmp_path / "nomod.xlsx", "Temp. Freq. Sweep", ["f", "T", "X"],
                                ["Hz", "°C", ""], [[1, 20, 5]])
     with pytest.raises(InputError, match="modulus"):
