@@ -10,6 +10,19 @@ import pytest
 
 REPO = Path(__file__).resolve().parents[1]
 SAMPLES = REPO / "sample_data"
+#: Real instrument exports published by others: never copied into the project, read from the shared
+#: reference folder beside the repository (the folder holding pyproject.toml), in a worktree and in a
+#: CI clone whose parent holds ``shared/``; tests that need them skip when it is absent
+REAL_EXPORTS = REPO.parent / "shared" / "reference" / "real_exports"
+
+
+def real_export(relative: str) -> Path:
+    """The path of a real export (relative to the shared folder), or skip the test with the reason."""
+    path = REAL_EXPORTS / relative
+    if not path.exists():
+        pytest.skip(f"real export {relative} not available: {REAL_EXPORTS} is absent (it is not part of "
+                    "the project; clone the shared reference folder beside the repository to run this)")
+    return path
 
 
 @pytest.fixture(scope="session")

@@ -9,15 +9,18 @@ import numpy as np
 import pandas as pd
 import pytest
 
-REAL = "ares_g2_real_tts_frequency_sweeps.txt"
+from conftest import real_export
+
+REAL = "ares_g2_trios_tts_frequency_sweeps.txt"  # a real export: in the shared reference folder only
+LIMS = "ares_lims_frequency_sweeps.txt"  # the synthetic LIMS sample (same dialect)
 
 
 def _digest(path):
     return hashlib.sha256(path.read_bytes()).hexdigest()
 
 
-def test_read_json_on_the_real_export(cli, samples):
-    r = cli("read", samples / REAL, "--json")
+def test_read_json_on_the_real_export(cli):
+    r = cli("read", real_export(REAL), "--json")
     assert r.code == 0, r.err
     items = r.json()
     assert len(items) == 20
@@ -31,10 +34,11 @@ def test_read_json_on_the_real_export(cli, samples):
     assert all(i["n_rows"] == 17 for i in items)
 
 
-def test_read_csv_stacks_the_steps(cli, samples, tmp_path):
+def test_read_csv_stacks_the_steps(cli, tmp_path):
     out = tmp_path / "sweeps.csv"
-    before = _digest(samples / REAL)
-    r = cli("read", samples / REAL, "--csv", out)
+    real = real_export(REAL)
+    before = _digest(real)
+    r = cli("read", real, "--csv", out)
     assert r.code == 0, r.err
     table = pd.read_csv(out)
     assert list(table.columns) == ["temperature_C", "frequency_Hz", "strain", "storage_modulus_Pa",
@@ -43,7 +47,7 @@ def test_read_csv_stacks_the_steps(cli, samples, tmp_path):
     assert table["temperature_C"].max() == pytest.approx(150, abs=0.1)
     assert table["temperature_C"].min() == pytest.approx(-40, abs=0.1)
     assert table["storage_modulus_Pa"].iloc[0] == pytest.approx(10044.287109, rel=1e-9)
-    assert _digest(samples / REAL) == before  # input untouched
+    assert _digest(real) == before  # input untouched
 
 
 @pytest.mark.parametrize("name", ["ares_lims_frequency_sweeps.txt", "ares_trios_text_sweeps.txt",
@@ -58,12 +62,12 @@ def test_read_every_ares_sample(cli, samples, tmp_path, name):
 
 
 def _bad_files(tmp_path, samples):
-    real = (samples / REAL).read_bytes()
+    real = (samples / LIMS).read_bytes()
     files = {
         "empty.txt": b"",
         "garbage.bin": bytes(range(256)) * 8,
         "text.txt": b"just some words\nnothing to see here\n",
-        "truncated_header.txt": real[:1500],
+        "truncated_header.txt": real[:real.index(b"[Step]")],  # cut before the first step
         "wrong_format.csv": b"a;b;c\nx;y;z\n",
         "broken_step.txt": b"[Step]\nStep name\tFrequency sweep (20 C)\nVariables\tFrequency\tStorage modulus\n"
                            b"Units\tHz\tPa\nData point\t1\t2\t3\t4\n",
@@ -91,11 +95,11 @@ def test_bad_files_exit_2_with_one_line_naming_the_file(cli, samples, tmp_path):
 
 
 def test_unknown_reader_and_bad_option_are_usage_errors(cli, samples):
-    r = cli("read", samples / REAL, "--reader", "nope")
+    r = cli("read", samples / LIMS, "--reader", "nope")
     assert r.code == 2 and "no reader named 'nope'" in r.err
-    r = cli("read", samples / REAL, "--option", "novalue")
+    r = cli("read", samples / LIMS, "--option", "novalue")
     assert r.code == 2 and "KEY=VALUE" in r.err
-    r = cli("read", samples / REAL, "--option", "colour=blue")
+    r = cli("read", samples / LIMS, "--option", "colour=blue")
     assert r.code == 2 and "no option colour" in r.err
 
 

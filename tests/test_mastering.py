@@ -16,12 +16,13 @@ from labfric.analysis import Inputs, Result
 from labfric.errors import InputError
 from labfric.measurement import Measurement
 from labfric.models.viscoelastic import PronySeries, arrhenius_log10_bT, wlf_log10_aT
+from conftest import REAL_EXPORTS
 
 C1, C2, TREF = 5.61, 80.42, 20.0
 EA = {"storage": 3.92e3, "loss": 6.86e3}
 TEMPS = np.arange(-28.0, 62.0 + 0.1, 6.0)  # 16 isotherms, all overlapping
 FREQS = np.logspace(-1, 2, 21)
-REAL_ARES = Path(__file__).resolve().parents[1] / "sample_data" / "ares_g2_real_tts_frequency_sweeps.txt"  # the real export, bundled
+REAL_ARES = REAL_EXPORTS / "ares_g2_trios_tts_frequency_sweeps.txt"  # the real export (shared folder)
 
 
 def sweeps(vertical=True, seed=0, strain=0.025, scale=1.0, modulus="G"):
@@ -159,7 +160,7 @@ def test_friction_master_from_a_table():
     assert res.data["residual_rms"] < 5e-3  # smoothing bias of the 0.3-decade bandwidth on a noise-free bell
 
 
-@pytest.mark.skipif(not REAL_ARES.is_file(), reason="real ARES export not available")
+@pytest.mark.skipif(not REAL_ARES.is_file(), reason=f"real ARES export not available ({REAL_EXPORTS} absent)")
 def test_real_ares_export_masters_without_help(registry):
     if "ares" not in registry.readers:
         pytest.skip("the ARES reader is not there yet")
@@ -181,14 +182,13 @@ def res_warnings(ms):
     return run(ms, shift_model="wlf+arrhenius").warnings
 
 
-SAMPLE = Path(__file__).resolve().parents[1] / "sample_data"
-EPLEXOR_RAW, EPLEXOR_MASTER = SAMPLE / "eplexor_freq_raw.xls", SAMPLE / "eplexor_freq_master.xls"
+EPLEXOR_RAW, EPLEXOR_MASTER = REAL_EXPORTS / "freq_Eplexor_raw.xls", REAL_EXPORTS / "freq_Eplexor_master.xls"
 VENDOR_WLF = (13.50, 141.19)  # the Eplexor software's WLF at 25 degC ("Shiftlist" sheet)
 
 
 def _eplexor(registry, *paths):
     if "eplexor" not in registry.readers or not all(p.is_file() for p in paths):
-        pytest.skip("the Eplexor reader or its sample exports are not there")
+        pytest.skip(f"the Eplexor reader or the real exports are not there ({REAL_EXPORTS} absent)")
     return [m for p in paths for m in registry.read(p)]
 
 

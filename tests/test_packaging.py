@@ -23,8 +23,8 @@ def test_wheel_layout(tmp_path):
     top = {n.split("/")[0] for n in names if not n.startswith("labfric-")}
     assert top == {"labfric"}, f"top-level names in the wheel: {top}"
     for must in ("labfric/instruments/ares.py", "labfric/plugins/glass_transition.py",
-                 "labfric/sample_data/scene.toml", "labfric/sample_data/ares_g2_real_tts_frequency_sweeps.txt",
-                 "labfric/sample_data/ares_g2_LICENSE.md", "labfric/data/tables/prony_table18.csv",
+                 "labfric/sample_data/scene.toml", "labfric/sample_data/ares_lims_frequency_sweeps.txt",
+                 "labfric/sample_data/eplexor_synthetic_sweeps.xlsx", "labfric/data/tables/prony_table18.csv",
                  "labfric/hookspecs.py"):
         assert must in names, must
     # every module of the repository is in the wheel, under the labfric namespace
@@ -35,6 +35,11 @@ def test_wheel_layout(tmp_path):
                 continue
             rel = p.relative_to(REPO / folder).as_posix()
             assert f"{package}/{rel}" in names, f"{folder}/{rel} is missing from the wheel"
+    # other people's real exports never ship: they live in the shared reference folder only
+    for fetched in ("ares_g2_real_tts_frequency_sweeps.txt", "ares_g2_LICENSE.md", "eplexor_freq_raw.xls",
+                    "eplexor_freq_master.xls", "eplexor_LICENSE.md"):
+        assert f"labfric/sample_data/{fetched}" not in names, fetched
+        assert not (REPO / "sample_data" / fetched).exists(), fetched
     # every sample file of the repository is in the wheel
     for p in (REPO / "sample_data").rglob("*"):
         if p.is_file() and "__pycache__" not in p.parts:

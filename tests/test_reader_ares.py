@@ -6,15 +6,16 @@ import numpy as np
 import pytest
 
 from labfric.errors import InputError
+from conftest import real_export
 from labfric.samplegen import ares as truth
 
-REAL = "ares_g2_real_tts_frequency_sweeps.txt"
+REAL = "ares_g2_trios_tts_frequency_sweeps.txt"  # in the shared reference folder, not the project
 # the generator's noise is 0.5 % (1 sigma); 5 sigma plus the 6-digit printing
 TOL = 5 * truth.NOISE + 1e-5
 
 
-def test_real_ares_g2_export(registry, samples):
-    ms = registry.read(samples / REAL)
+def test_real_ares_g2_export(registry):
+    ms = registry.read(real_export(REAL))
     assert len(ms) == 20
     temps = [m.metadata["temperature_C"] for m in ms]
     assert temps[0] == pytest.approx(150.0, abs=0.1) and temps[-1] == pytest.approx(-40.0, abs=0.1)

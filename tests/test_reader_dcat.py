@@ -11,10 +11,11 @@ import pytest
 
 from labfric.errors import InputError
 from labfric.samplegen import dcat as truth
+from conftest import REAL_EXPORTS
 
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLES = ROOT / "sample_data"
-REAL_ARES = Path(__file__).resolve().parents[1] / "sample_data" / "ares_g2_real_tts_frequency_sweeps.txt"  # the real export, bundled
+REAL_ARES = REAL_EXPORTS / "ares_g2_trios_tts_frequency_sweeps.txt"  # the real export (shared folder)
 OTHER_SAMPLES = ["contact_angle_sca_water.txt", "contact_angle_sca_diiodomethane.txt",
                  "contact_angle_theta_ethylene_glycol.txt", "contact_angle_liquids.csv",
                  "ir_camera_single_frame.csv", "ir_camera_sequence/hbu_0001.asc",

@@ -14,16 +14,7 @@ from labfric.instruments.zwick import ZwickReader
 from labfric.samplegen import eplexor as gen
 from labfric.samplegen import generate
 
-REAL = Path(__file__).resolve().parents[2] / "shared" / "reference" / "real_exports"
-SAMPLES = Path(__file__).resolve().parents[1] / "sample_data"
-
-
-def real(name: str) -> Path:
-    """The real export: from the shared reference folder, else the copy in sample_data."""
-    for path in (REAL / name, SAMPLES / gen.SOURCES[name]):
-        if path.is_file():
-            return path
-    pytest.skip(f"{name} not available")
+from conftest import real_export as real
 
 
 
@@ -108,22 +99,30 @@ def test_master_export_keeps_the_vendor_shift_list(master):
     assert np.max(np.abs(wlf - log_aT)) < 0.7
     # every master-curve point is a raw frequency moved by one of the listed shifts: f_red = a_T f
     f_red = np.log10(m.data["frequency_Hz"].to_numpy())
-    nominal = np.log10(gen.FREQUENCIES_HZ)
+    nominal = np.log10(np.logspace(-1.0, 2.0, 10))  # the raw export: 0.1 .. 100 Hz, 3 per decade
     residual = np.abs(f_red[:, None, None] - log_aT[None, :, None] - nominal[None, None, :]).min(axis=(1, 2))
     assert residual.max() < 1e-3
     assert np.log10(m.data["frequency_Hz"].max() / m.data["frequency_Hz"].min()) > 20
 
 
-def test_end_to_end_with_generated_sample_files(tmp_path, registry):
-    written = generate(tmp_path, modules=("eplexor",))
-    names = {p.name for p in written}
-    assert {"eplexor_freq_raw.xls", "eplexor_freq_master.xls", "eplexor_LICENSE.md"} <= names
-    licence = (tmp_path / "eplexor_LICENSE.md").read_text(encoding="utf-8")
-    assert "BSD 3-Clause" in licence and "Copyright (c) 2022 Alliance for Sustainable Energy, LLC" in licence
-    assert "NREL/pyvisco" in licence
-    assert len(registry.read(tmp_path / "eplexor_freq_raw.xls")) == 21
-    (m,) = registry.read(tmp_path / "eplexor_freq_master.xls")
-    assert m.summary()["metadata"]["vendor_shifts"]["wlf"]["C2"] == pytest.approx(141.19)
+def test_end_to_end_with_generated_sample_file(tmp_path, registry):
+    """The synthetic sample: the generator's truth (E = 3 G of the ARES sample's H-CB40) read back."""
+    (path,) = generate(tmp_path, modules=("eplexor",))
+    assert path.name == gen.FILE and path.read_bytes() == (
+        generate(tmp_path / "again", modules=("eplexor",))[0].read_bytes())  # reproducible byte for byte
+    ms = registry.read(path)
+    assert len(ms) == len(gen.TEMPERATURES_C)
+    for m, T in zip(ms, gen.TEMPERATURES_C):
+        assert m.kind == "dma.frequency_sweep" and m.metadata["deformation"] == "tension"
+        assert m.metadata["temperature_C"] == pytest.approx(T, abs=0.1)
+        f = m.data["frequency_Hz"].to_numpy()
+        np.testing.assert_allclose(f, gen.FREQUENCIES_HZ, rtol=1e-5)
+        e1, e2 = gen.moduli_MPa(T, f)  # at the set point (the T channel scatters by 0.05 K)
+        # 0.5 % noise, 5 sigma, plus the 6 printed digits
+        np.testing.assert_allclose(m.data["storage_modulus_Pa"], e1 * 1e6, rtol=5 * gen.NOISE + 1e-5)
+        np.testing.assert_allclose(m.data["loss_modulus_Pa"], e2 * 1e6, rtol=5 * gen.NOISE + 1e-5)
+        np.testing.assert_allclose(m.data["strain"], gen.STRAIN_PERCENT / 100)
+    assert ms[0].metadata["specimen"]["area_m2"] == pytest.approx(20e-6)
 
 
 def test_options(tmp_path):

@@ -11,12 +11,13 @@ import pytest
 
 from labfric.errors import InputError
 from labfric.samplegen import ir_camera as truth
+from conftest import REAL_EXPORTS
 
 ROOT = Path(__file__).resolve().parents[1]
 SAMPLES = ROOT / "sample_data"
 SEQUENCE = SAMPLES / "ir_camera_sequence"
 SINGLE = SAMPLES / "ir_camera_single_frame.csv"
-REAL_ARES = Path(__file__).resolve().parents[1] / "sample_data" / "ares_g2_real_tts_frequency_sweeps.txt"  # the real export, bundled
+REAL_ARES = REAL_EXPORTS / "ares_g2_trios_tts_frequency_sweeps.txt"  # the real export (shared folder)
 OTHER_SAMPLES = ["dcat_wilhelmy_force.txt", "dcat_wilhelmy_weight.txt", "contact_angle_sca_water.txt",
                  "contact_angle_sca_diiodomethane.txt", "contact_angle_theta_ethylene_glycol.txt",
                  "contact_angle_liquids.csv", "profilometer_plain.txt", "profilometer_gwyddion.txt",

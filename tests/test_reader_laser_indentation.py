@@ -10,8 +10,9 @@ import pytest
 
 from labfric.errors import InputError
 from labfric.samplegen import laser_indentation as gen
+from conftest import REAL_EXPORTS
 
-ARES_REAL = Path(__file__).resolve().parents[1] / "sample_data" / "ares_g2_real_tts_frequency_sweeps.txt"  # the real export, bundled
+ARES_REAL = REAL_EXPORTS / "ares_g2_trios_tts_frequency_sweeps.txt"  # the real export (shared folder)
 OVER_RANGE = ("+FFFFFF", "-FFFFFF", "-------", "XXXXXXX")
 
 

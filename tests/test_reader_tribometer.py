@@ -13,8 +13,9 @@ from labfric.errors import InputError
 from labfric.instruments.tribometer import TribometerReader, recognise, velocity_from_position
 from labfric.samplegen import SEED
 from labfric.samplegen import tribometer as truth
+from conftest import REAL_EXPORTS
 
-REAL_ARES = Path(__file__).resolve().parents[1] / "sample_data" / "ares_g2_real_tts_frequency_sweeps.txt"  # the real export, bundled
+REAL_ARES = REAL_EXPORTS / "ares_g2_trios_tts_frequency_sweeps.txt"  # the real export (shared folder)
 DE_LVM = "tribometer_de_untitled.lvm"
 EN_LVM = "tribometer_en_named.lvm"
 DE_CSV = "tribometer_de_program.csv"

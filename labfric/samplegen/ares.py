@@ -1,4 +1,5 @@
-"""ARES sample files in the three dialects of ``instrument_formats.md``, plus the real ARES-G2 export.
+"""ARES sample files in the three dialects of ``instrument_formats.md`` (synthetic; the real ARES-G2
+export stays in the shared reference folder ``../shared/reference/real_exports/``, never copied here).
 
 Truth (what tests compare with):
 * material: the thesis' H-CB40 -- Prony series of Table 18 with G0 = 2 C10 / g_inf (C10 of Table 10),
@@ -16,7 +17,6 @@ Truth (what tests compare with):
 
 from __future__ import annotations
 
-import shutil
 from pathlib import Path
 
 import numpy as np
@@ -38,9 +38,6 @@ SHORT_TEMPERATURES_C = [0.0, 20.0, 40.0]
 STRAIN_SWEEP_TEMPERATURES_C = [20.0, 60.0]
 STRAIN_AMPLITUDES = np.round(np.logspace(-3, -1, 11), 6)  # 0.1 % .. 10 %
 TEMPERATURE_SWEEP_C = np.arange(-24.0, 60.0 + 0.5, 2.0)
-
-REAL_EXPORT = "ares_g2_trios_tts_frequency_sweeps.txt"
-
 
 def material() -> PronySeries:
     return PronySeries.from_table18(COMPOUND)
@@ -83,11 +80,6 @@ def write(out: Path, rng) -> list[Path]:
                _write_trios_text(out / "ares_trios_text_sweeps.txt", rng, prony),
                _write_trios_csv(out / "ares_trios_csv_strain_sweeps.csv", rng, prony),
                _write_short_names(out / "ares_orchestrator_frequency_sweeps.txt", rng, prony)]
-    real = Path(__file__).resolve().parents[2].parent / "shared" / "reference" / "real_exports" / REAL_EXPORT
-    if real.exists():
-        target = out / "ares_g2_real_tts_frequency_sweeps.txt"
-        shutil.copyfile(real, target)
-        written.append(target)
     return written
 
 

@@ -1,113 +1,101 @@
-"""Eplexor sample files: the two real Netzsch GABO Eplexor exports, copied as they are.
+"""Eplexor sample file: a synthetic Netzsch GABO Eplexor export (``.xlsx``) of a temperature-frequency
+sweep in tension, in the layout of the real exports (sheets ``Exported Data`` with a names row and a
+units row, and ``Data header`` with the test settings).
 
-Nothing is synthesised: the files are real measurements (a polymer adhesive in tension, not a
-rubber) from the public repository NREL/pyvisco (folder ``examples/``), BSD 3-Clause licence,
-Copyright (c) 2022 Alliance for Sustainable Energy, LLC; the licence travels with them as
-``eplexor_LICENSE.md``.
+The real Eplexor exports the reader was written against are other people's files: they stay in the
+project's shared reference folder (``../shared/reference/real_exports/``) and tests read them from
+there; nothing of them is copied here.
 
-Truth (what tests compare with, from the files themselves and their published description):
-* ``eplexor_freq_raw.xls``: temperature-frequency sweep, 21 isotherms from -50 to 100 degC in 7.5 K
-  steps (``TEMPERATURES_C``), 10 frequencies per isotherm from 0.1 to 100 Hz, 3 per decade
-  (``FREQUENCIES_HZ``); E', E'' in MPa.
-* ``eplexor_freq_master.xls``: the vendor's master curve (210 points at the reference isotherm) and its
-  ``Shiftlist``: reference temperature 25 degC, WLF C1 = 13.50, C2 = 141.19 K (``VENDOR_WLF``), one
-  log10 a_T per temperature.
+Truth (what tests compare with):
+* material: the ARES sample's H-CB40 (``labfric.samplegen.ares``: Table 18 Prony series, Table 8
+  WLF C1 = 4.87, C2 = 70.25 degC at Tref = 20 degC, Table 9 Arrhenius vertical shifts), in tension:
+  E = 3 G (incompressible rubber);
+* ``TEMPERATURES_C`` isotherms (-20 .. 60 degC in 10 K steps), ``FREQUENCIES_HZ`` per isotherm
+  (0.5 .. 50 Hz, 3 per decade, the Eplexor's range); isotherms follow one another in the sheet;
+* E', E'', |E*| in MPa, tan delta, ``Strain dyn`` 0.1 %, ``T`` scattering by 0.05 K around the set
+  point; noise 0.5 % multiplicative on E' and E'' (normal); cells hold 6 significant digits;
+* ``Data header``: measurement type ``Temp. Freq. Sweep``, cuboid 10 mm x 2 mm, deformation tension.
 """
 
 from __future__ import annotations
 
-import shutil
-import warnings
+import io
+import re
+import zipfile
 from pathlib import Path
 
 import numpy as np
 
-SOURCES = {"freq_Eplexor_raw.xls": "eplexor_freq_raw.xls",
-           "freq_Eplexor_master.xls": "eplexor_freq_master.xls"}
-LICENSE_FILE = "eplexor_LICENSE.md"
+from labfric.samplegen import ares
 
-TEMPERATURES_C = np.linspace(-50.0, 100.0, 21)
-FREQUENCIES_HZ = np.logspace(-1.0, 2.0, 10)
-VENDOR_WLF = {"reference_temperature_C": 25.0, "C1": 13.50, "C2": 141.19}
-
-LICENSE_TEXT = """\
-# Licence of `eplexor_freq_raw.xls` and `eplexor_freq_master.xls`
-
-Two real Netzsch GABO Eplexor exports (legacy `.xls`):
-
-- `eplexor_freq_raw.xls` (source file `freq_Eplexor_raw.xls`): a temperature-frequency sweep in
-  tension (E', E'', |E*|, tan delta in MPa; 21 temperatures from -50 to 100 degC, 10 frequencies from
-  0.1 to 100 Hz; sheets "Exported Data" and "Data header"). The material is a polymer adhesive, not rubber.
-- `eplexor_freq_master.xls` (source file `freq_Eplexor_master.xls`): the master curve the Eplexor
-  software built, with its "Shiftlist" sheet (reference temperature 25 degC, WLF C1 13.50, C2 141.19 K,
-  log shift per temperature).
-
-Source: the public repository NREL/pyvisco, folder examples/, BSD 3-Clause licence,
-Copyright (c) 2022 Alliance for Sustainable Energy, LLC. The files are unchanged.
-
-BSD 3-Clause License
-
-Copyright (c) 2022 Alliance for Sustainable Energy, LLC
-
-Redistribution and use in source and binary forms, with or without modification,
-are permitted provided that the following conditions are met:
-
-* Redistributions of source code must retain the above copyright notice, this
-list of conditions and the following disclaimer.
-
-* Redistributions in binary form must reproduce the above copyright notice,
-this list of conditions and the following disclaimer in the documentation
-and/or other materials provided with the distribution.
-
-* The name of the copyright holder, contributors, the United States Government,
-the United States Department of Energy, or any of their employees may not be
-used to endorse or promote products derived from this software without specific
-prior written permission.
-
-THIS SOFTWARE IS PROVIDED BY THE COPYRIGHT HOLDERS AND CONTRIBUTORS "AS IS"
-AND ANY EXPRESS OR IMPLIED WARRANTIES, INCLUDING, BUT NOT LIMITED TO, THE
-IMPLIED WARRANTIES OF MERCHANTABILITY AND FITNESS FOR A PARTICULAR PURPOSE
-ARE DISCLAIMED. IN NO EVENT SHALL THE COPYRIGHT HOLDER, CONTRIBUTORS, UNITED
-STATES GOVERNMENT OR UNITED STATES DEPARTMENT OF ENERGY, NOR ANY OF THEIR
-EMPLOYEES, BE LIABLE FOR ANY DIRECT, INDIRECT, INCIDENTAL, SPECIAL, EXEMPLARY,
-OR CONSEQUENTIAL DAMAGES (INCLUDING, BUT NOT LIMITED TO, PROCUREMENT OF
-SUBSTITUTE GOODS OR SERVICES; LOSS OF USE, DATA, OR PROFITS; OR BUSINESS
-INTERRUPTION) HOWEVER CAUSED AND ON ANY THEORY OF LIABILITY, WHETHER IN
-CONTRACT, STRICT LIABILITY, OR TORT (INCLUDING NEGLIGENCE OR OTHERWISE)
-ARISING IN ANY WAY OUT OF THE USE OF THIS SOFTWARE, EVEN IF ADVISED OF THE
-POSSIBILITY OF SUCH DAMAGE.
-"""
+FILE = "eplexor_synthetic_sweeps.xlsx"
+TEMPERATURES_C = np.arange(-20.0, 60.0 + 0.5, 10.0)
+FREQUENCIES_HZ = np.round(np.logspace(np.log10(0.5), np.log10(50.0), 7), 6)
+STRAIN_PERCENT = 0.1
+TENSION_FACTOR = 3.0  # E = 2 (1 + nu) G with nu = 1/2
+NOISE = 0.005
+SPECIMEN_MM = {"width": 10.0, "thickness": 2.0, "length": 10.0}
+#: a fixed time stamp inside the workbook, so the file is the same byte for byte on every run
+FIXED_TIME = "2026-01-12T09:30:00Z"
 
 
-def source_dirs() -> list[Path]:
-    """Where the real exports are found: the project's shared reference folder, else the copies
-    that ship in the installed ``labfric.sample_data``."""
-    from labfric.sample import sample_dir
+def moduli_MPa(T_C, f_Hz):
+    """Noise-free E'(T, f), E''(T, f) in MPa of the truth above."""
+    g1, g2 = ares.moduli(T_C, f_Hz)
+    return TENSION_FACTOR * g1 / 1e6, TENSION_FACTOR * g2 / 1e6
 
-    repo = Path(__file__).resolve().parents[2]
-    # the project's reference folder beside the repository, else the bundled copies (also in an
-    # installed wheel, where sample_data ships as labfric.sample_data)
-    return [repo.parent / "shared" / "reference" / "real_exports", repo / "sample_data", sample_dir()]
+
+def _g(v: float) -> float:
+    return float(f"{v:.6g}")
 
 
 def write(out: Path, rng) -> list[Path]:
-    """Copy the real exports (``rng`` is not used: nothing here is random) and write their licence."""
-    del rng
-    out = Path(out)
-    written = []
-    for source, target in SOURCES.items():
-        dest = out / target
-        found = next((d / name for d in source_dirs() for name in (source, target)
-                      if (d / name).is_file() and (d / name).resolve() != dest.resolve()), None)
-        if found is not None:
-            shutil.copyfile(found, dest)
-        elif not dest.is_file():
-            warnings.warn(f"real Eplexor export {source} not found (looked in "
-                          f"{', '.join(str(d) for d in source_dirs())}); {target} not written")
-            continue
-        written.append(dest)
-    if written:
-        licence = out / LICENSE_FILE
-        licence.write_text(LICENSE_TEXT, encoding="utf-8")
-        written.append(licence)
-    return written
+    from openpyxl import Workbook
+
+    wb = Workbook()
+    ws = wb.active
+    ws.title = "Exported Data"
+    ws.append(["Nr", "F stat.", "Strain stat", "Strain dyn", "Time", "f", "T", "E'", "E''", "|E*|", "tan delta"])
+    ws.append(["", "N", "%", "%", "s", "Hz", "°C", "MPa", "MPa", "MPa", ""])
+    k, t_run = 0, 0.0
+    for T in TEMPERATURES_C:
+        for f in FREQUENCIES_HZ:
+            k += 1
+            t_run += 30.0
+            e1, e2 = moduli_MPa(T, f)
+            e1 = float(e1) * (1.0 + NOISE * rng.standard_normal())
+            e2 = float(e2) * (1.0 + NOISE * rng.standard_normal())
+            T_meas = T + 0.05 * rng.standard_normal()
+            ws.append([k, _g(2.0 + 0.01 * rng.standard_normal()), 1.0, STRAIN_PERCENT, t_run, _g(f), _g(T_meas),
+                       _g(e1), _g(e2), _g(float(np.hypot(e1, e2))), _g(e2 / e1)])
+    hdr = wb.create_sheet("Data header")
+    hdr.append(["Measurement type:", "Temp. Freq. Sweep"])
+    hdr.append(["Date / Time:", "12.01.2026 09:30:00"])
+    hdr.append(["Material / Remark:", "H-CB40 (synthetic: labfric.samplegen, Table 18 / Table 8 / Table 9)"])
+    hdr.append(["Deformation:", "tension"])
+    hdr.append([])
+    hdr.append(["Sample shape:", "Width:", "Thickness:", "Length:"])
+    hdr.append(["Cuboid", SPECIMEN_MM["width"], SPECIMEN_MM["thickness"], SPECIMEN_MM["length"]])
+    buffer = io.BytesIO()
+    wb.save(buffer)
+    path = Path(out) / FILE
+    path.write_bytes(_reproducible(buffer.getvalue()))
+    return [path]
+
+
+def _reproducible(xlsx: bytes) -> bytes:
+    """The same workbook with fixed time stamps (openpyxl writes the time of saving into
+    docProps/core.xml and into every zip entry)."""
+    source = zipfile.ZipFile(io.BytesIO(xlsx))
+    out = io.BytesIO()
+    with zipfile.ZipFile(out, "w", zipfile.ZIP_DEFLATED) as target:
+        for info in source.infolist():
+            data = source.read(info.filename)
+            if info.filename == "docProps/core.xml":
+                data = re.sub(rb"(<dcterms:(?:created|modified)[^>]*>)[^<]*(<)",
+                              rb"\g<1>" + FIXED_TIME.encode() + rb"\g<2>", data)
+            fixed = zipfile.ZipInfo(info.filename, date_time=(2026, 1, 12, 9, 30, 0))
+            fixed.compress_type = zipfile.ZIP_DEFLATED
+            fixed.external_attr = info.external_attr
+            target.writestr(fixed, data)
+    return out.getvalue()
