@@ -102,6 +102,16 @@ ROW_NEEDS_ANY: dict[str, tuple[str, ...]] = {
        for kind in ("dma.frequency_sweep", "dma.temperature_sweep", "dma.strain_sweep")},
     "friction.run": ("normal_force_N", "friction_force_N"),
 }
+#: Columns that must hold at least one value for the measurement to be one (a friction run
+#: without a friction force channel, a profile without heights, ...): else an error naming it.
+COLUMN_NEEDED: dict[str, tuple[str, ...]] = {
+    "friction.run": ("time_s", "normal_force_N", "friction_force_N"),
+    "surface.profile": ("x_m", "z_m"),
+    "indentation.timeseries": ("time_s", "indentation_m"),
+    "wetting.wilhelmy": ("depth_m", "force_N"),
+    "wetting.contact_angles": ("theta_deg",),
+    "quasistatic.stress_strain": ("strain", "stress_Pa"),
+}
 #: The swept variable of each DMA kind: a sweep without it is no sweep.
 SWEPT_COLUMN = {"dma.frequency_sweep": "frequency_Hz", "dma.temperature_sweep": "temperature_C",
                 "dma.strain_sweep": "strain"}
@@ -269,9 +279,9 @@ class Measurement:
             keep &= data[any_of].notna().any(axis=1).to_numpy()
         # columns the file held (or the sweep needs) that no longer hold a value are an error:
         # a table of NaN is never a measurement
-        original = self.metadata.get("original_columns") or {}
-        needed = set(original) | set(ROW_NEEDS_ALL.get(self.kind, ())) | set(canonical_columns(self.kind)) \
-            if self.kind in ("indentation.timeseries",) else set(original) | set(ROW_NEEDS_ALL.get(self.kind, ()))
+        original = self.metadata.get("original_columns") or self.metadata.get("channels") or {}
+        original = {k: v for k, v in original.items() if isinstance(v, str)} if isinstance(original, dict) else {}
+        needed = set(original) | set(ROW_NEEDS_ALL.get(self.kind, ())) | set(COLUMN_NEEDED.get(self.kind, ()))
         if self.kind in SWEPT_COLUMN:
             needed.add(SWEPT_COLUMN[self.kind])
         for col in data.columns:
