@@ -210,32 +210,86 @@ def _unshift_vendor_master(measurement, vendor: dict) -> list:
         raise InputError(f"{measurement.label}: a vendor master curve without a time column cannot be "
                          "split back into isotherms; give the raw frequency sweeps")
     t = (d[time_col] if time_col in d.columns else extra[time_col]).to_numpy(float)
-    if d.shape[0] % n_iso:
-        raise InputError(f"{measurement.label}: {d.shape[0]} master-curve points do not split into "
-                         f"{n_iso} isotherms of the vendor's shift list")
-    per = d.shape[0] // n_iso
     order = np.argsort(t, kind="stable")
-    out, logs = [], []
-    # measured coldest first or hottest first: the coldest block has the highest reduced frequencies
     log_f = np.log10(d["frequency_Hz"].to_numpy(float))[order]
-    block_rows = rows if np.median(log_f[:per]) >= np.median(log_f[-per:]) else rows[::-1]
-    for k, row in enumerate(block_rows):
-        part = d.iloc[order[k * per:(k + 1) * per]].copy()
+    # each isotherm is a run of increasing frequency in measuring order; the vendor may have dropped
+    # overlapping points (a short run) or whole isotherms (fewer runs than listed temperatures)
+    runs = np.split(np.arange(log_f.size), np.flatnonzero(np.diff(log_f) < 0) + 1)
+    # measured coldest first or hottest first: the coldest block has the highest reduced frequencies
+    cold_first = np.median(log_f[runs[0]]) >= np.median(log_f[runs[-1]])
+    block_rows = rows if cold_first else rows[::-1]
+    assignment = _assign_runs(log_f, runs, np.array([r["log10_aT"] for r in block_rows]))
+    if assignment is None:
+        raise InputError(f"{measurement.label}: the {d.shape[0]} master-curve points (in {len(runs)} runs of "
+                         f"increasing frequency) cannot be matched to the {n_iso} temperatures of the vendor's "
+                         "shift list: the comparison with the vendor is not possible; give the raw frequency sweeps")
+    out = []
+    for run, k in zip(runs, assignment):
+        row = block_rows[k]
+        part = d.iloc[order[run]].copy()
         part["frequency_Hz"] = part["frequency_Hz"].to_numpy(float) / 10.0 ** row["log10_aT"]
         part["temperature_C"] = row["temperature_C"]
         part = part.sort_values("frequency_Hz", kind="stable")
-        logs.append(np.log10(part["frequency_Hz"].to_numpy(float)))
         out.append(Measurement("dma.frequency_sweep", part.reset_index(drop=True),
                                metadata={"temperature_C": row["temperature_C"],
                                          "modulus": measurement.metadata.get("modulus", "G"),
                                          "test_datetime": measurement.metadata.get("test_datetime"),
-                                         "step_name": f"vendor isotherm {row['temperature_C']:.1f} degC"}))
-    spread = float(np.max(np.abs(np.array(logs) - np.median(logs, axis=0))))
-    if spread > 0.02:
-        raise InputError(f"{measurement.label}: the master curve's points, divided by the vendor's a_T in "
-                         f"measuring order, do not come back to common frequencies (off by {spread:.2f} "
-                         "decades); give the raw frequency sweeps")
-    return out
+                                         "step_name": f"vendor isotherm {row['temperature_C']:.1f} degC",
+                                         "vendor_points": int(len(run))}))
+    return sorted(out, key=lambda m: m.metadata["temperature_C"])
+
+
+#: how far an unshifted master-curve point may lie from the common frequency grid (decades)
+VENDOR_GRID_TOLERANCE = 0.03
+
+
+def _assign_runs(log_f: np.ndarray, runs: list, log_aT: np.ndarray) -> list[int] | None:
+    """Row of the shift list (in measuring order) for each run of the master curve, or None.
+
+    Divided by its isotherm's a_T, every run must land on the common grid of measured
+    frequencies (log f = c + j * step, j = 0 .. the longest run's length - 1). The grid origin c
+    is taken from the longest run under each candidate row; runs are then matched to rows in
+    measuring order (rows strictly increasing, some rows left without a run: the vendor dropped
+    them) by dynamic programming on the largest distance from the grid."""
+    lengths = np.array([len(r) for r in runs])
+    if len(runs) > log_aT.size or lengths.max() < 2:
+        return None
+    longest = runs[int(np.argmax(lengths))]
+    step = float(np.median(np.diff(log_f[longest])))
+    if not step > 0:
+        return None
+    n_grid = int(lengths.max())
+    best, best_cost = None, math.inf
+    for k0 in range(log_aT.size):
+        c = float(log_f[longest].min() - log_aT[k0])
+        cost = np.full((len(runs), log_aT.size), math.inf)
+        for i, run in enumerate(runs):
+            for k in range(log_aT.size):
+                j = (log_f[run] - log_aT[k] - c) / step
+                jr = np.round(j)
+                if jr.min() < 0 or jr.max() > n_grid - 1:
+                    continue
+                cost[i, k] = float(np.max(np.abs(j - jr))) * step
+        # monotone assignment minimising the worst distance
+        total = np.full_like(cost, math.inf)
+        back = np.zeros(cost.shape, dtype=int)
+        total[0] = cost[0]
+        for i in range(1, len(runs)):
+            running, arg = math.inf, -1
+            for k in range(log_aT.size):
+                if k > 0 and total[i - 1, k - 1] < running:
+                    running, arg = total[i - 1, k - 1], k - 1
+                total[i, k] = max(running, cost[i, k])
+                back[i, k] = arg
+        k_end = int(np.argmin(total[-1]))
+        if total[-1, k_end] < best_cost:
+            path = [k_end]
+            for i in range(len(runs) - 1, 0, -1):
+                path.append(int(back[i, path[-1]]))
+            best, best_cost = path[::-1], float(total[-1, k_end])
+    if best is None or best_cost > VENDOR_GRID_TOLERANCE:
+        return None
+    return best
 
 
 def _vendor_comparison(fit, vendor: dict, sweeps) -> tuple[dict, list[str]]:
@@ -300,6 +354,19 @@ def mastering(inputs: Inputs, params: dict) -> Result:
         sweeps = _unshift_vendor_master(source, vendor)
         early.append(f"the vendor master curve {source.label} was split back into its {len(sweeps)} isotherms "
                      "(measuring order, divided by the vendor's a_T) and mastered here")
+        found = {round(m.metadata["temperature_C"], 3) for m in sweeps}
+        missing = [r["temperature_C"] for r in vendor["shifts"] if round(r["temperature_C"], 3) not in found]
+        full = max(m.metadata.get("vendor_points", 0) for m in sweeps)
+        short = [m.metadata["temperature_C"] for m in sweeps if m.metadata.get("vendor_points", full) < full]
+        if missing or short:
+            early.append("the vendor dropped points from its master curve: "
+                         + (f"{len(missing)} listed temperature(s) without any point "
+                            f"({', '.join(f'{T:.1f}' for T in missing)} degC)" if missing else "")
+                         + ("; " if missing and short else "")
+                         + (f"{len(short)} isotherm(s) with fewer than {full} points "
+                            f"({', '.join(f'{T:.1f}' for T in short)} degC)" if short else "")
+                         + ": isotherms matched by their run of increasing frequency; the comparison covers "
+                           "the isotherms found")
     if len(vendor_lists) > 1:
         early.append("several vendor shift lists: compared with the first")
     groups, warnings = _isotherm_tables(sweeps)
@@ -360,12 +427,92 @@ def mastering(inputs: Inputs, params: dict) -> Result:
     if reuse_path:
         fit.wlf_source = "shifts (re-used from horizontal_shifts)"
     result = _result(fit, groups, modulus, params, warnings)
+    _flag_unreliable_shifts(result, fit, groups)
     if vendor is not None:
         comparison, notes = _vendor_comparison(fit, vendor, sweeps)
         result.data["vendor_comparison"] = comparison
         result.tables["vendor_comparison"] = pd.DataFrame(comparison["per_temperature"])
         result.warnings += notes
     return result
+
+
+#: neighbouring isotherms whose log a_T differ by less than this (decades) over at least
+#: STACK_MIN_ISOTHERMS isotherms spanning STACK_MIN_KELVIN are "stacked": the data do not fix their shifts
+STACK_STEP_DECADES = 0.1
+STACK_MIN_ISOTHERMS = 3
+STACK_MIN_KELVIN = 10.0
+#: an isotherm whose log G' spans less than this over its frequency window is on a plateau
+PLATEAU_DECADES = 0.1
+
+
+def _flag_unreliable_shifts(result, fit, groups) -> None:
+    """Say at the top of the result (and so of the report section) what makes these shifts not
+    a master curve: a WLF pinned at its bound, a negative activation energy, and isotherms that
+    stack at one shift, with the reason the data give (a glassy plateau without horizontal
+    information, a loss-modulus rise at fixed measured frequencies that does not move with T)."""
+    top: list[str] = []
+    d = result.data
+    wlf = d.get("wlf") or {}
+    from labfric.models.tts import WLF_C2_MAX
+
+    if wlf.get("C2") is not None and wlf["C2"] >= 0.999 * WLF_C2_MAX:
+        wlf["at_bound"] = "C2"
+        top.append(f"WLF NOT DETERMINED: C2 is pinned at its bound {WLF_C2_MAX:g} K (C1 {wlf['C1']:.3g}); "
+                   "the WLF law does not describe these shifts and its C1, C2 are not material constants")
+    for channel, value in (d.get("activation_energy_kJ_mol") or {}).items():
+        if isinstance(value, (int, float)) and value < 0:
+            top.append(f"activation energy of the {channel} vertical shift is negative ({value:.2f} kJ/mol): "
+                       f"the shifted {channel} modulus rises with temperature, which no Arrhenius vertical "
+                       "shift of a rubber does (a sign that the isotherms do not superpose)")
+    T = np.asarray(fit.temperatures_C, float)
+    h = np.asarray(fit.log10_aT, float)
+    order = np.argsort(T)
+    T, h = T[order], h[order]
+    runs, start = [], 0
+    for i in range(1, T.size + 1):
+        if i == T.size or abs(h[i] - h[i - 1]) >= STACK_STEP_DECADES:
+            if i - start >= STACK_MIN_ISOTHERMS and T[i - 1] - T[start] >= STACK_MIN_KELVIN:
+                runs.append((start, i))
+            start = i
+    by_T = {round(float(g[0]), 6): g[1] for g in groups}
+    stacked = []
+    for a, b in runs:
+        reasons = []
+        tables = [by_T.get(round(float(t), 6)) for t in T[a:b]]
+        tables = [t for t in tables if t is not None]
+        spans, rises, top_f = [], [], None
+        for t in tables:
+            f = t["frequency_Hz"].to_numpy(float)
+            g1 = t["storage_modulus_Pa"].to_numpy(float)
+            g2 = t["loss_modulus_Pa"].to_numpy(float)
+            ok = (f > 0) & (g1 > 0)
+            if ok.sum() >= 3:
+                spans.append(float(np.log10(g1[ok].max() / g1[ok].min())))
+            ok2 = np.flatnonzero((f > 0) & (g2 > 0))
+            if ok2.size >= 4:
+                k = ok2[np.argsort(f[ok2])]
+                lf = np.log10(f[k])
+                lo = int(np.flatnonzero(lf <= lf[-1] - 0.3 + 1e-9)[-1]) if (lf <= lf[-1] - 0.3 + 1e-9).any() else None
+                if lo is not None:
+                    rises.append(float(np.log10(g2[k[-1]] / g2[k[lo]])))
+                    top_f = (float(f[k[lo]]), float(f[k[-1]]))
+        if spans and max(spans) < PLATEAU_DECADES:
+            reasons.append(f"G' (E') varies by only {max(spans):.3f} decades across each frequency window (a plateau: "
+                           "it fixes no horizontal shift)")
+        if len(rises) >= STACK_MIN_ISOTHERMS and min(rises) > 0.05 and np.std(rises) < 0.3 * np.mean(rises):
+            reasons.append(f"G'' (E'') rises by {np.mean(rises):.2f} +- {np.std(rises):.2f} decades between "
+                           f"{top_f[0]:g} and {top_f[1]:g} Hz in every one of them: a rise at fixed measured "
+                           "frequencies that does not move with temperature (instrument resonance or phase "
+                           "error), which superposes only at zero shift and pins the isotherms together")
+        stacked.append({"temperatures_C": [float(x) for x in T[a:b]],
+                        "log10_aT_range": [float(h[a:b].min()), float(h[a:b].max())], "reasons": reasons})
+        top.append(f"SUPERPOSITION FAILS for the isotherms {T[a]:.1f}..{T[b - 1]:.1f} degC ({b - a} isotherms): "
+                   f"their a_T stack within {STACK_STEP_DECADES:g} decades of each other over "
+                   f"{T[b - 1] - T[a]:.0f} K, so the data do not determine their shifts"
+                   + (": " + "; ".join(reasons) if reasons else "")
+                   + "; the shifts of these isotherms, and every law fitted through them, are not results")
+    d["superposition"] = {"reliable": not top, "stacked_isotherms": stacked}
+    result.warnings[:0] = top
 
 
 def _monotonicity_notes(fit) -> list[str]:
