@@ -265,3 +265,61 @@ def test_vendor_master_curve_split_back_and_remastered(registry):
     joint = run(ms).data
     assert joint["converged"]
     assert vc["log10_aT_rms_difference"] < joint["vendor_comparison"]["log10_aT_rms_difference"] < 1.2
+
+
+def test_clean_sweeps_are_not_flagged(default_result):
+    """Synthetic isotherms of a known WLF material: no stacked isotherms, WLF not at its bound."""
+    d = default_result.data
+    assert d["superposition"] == {"reliable": True, "stacked_isotherms": []}
+    assert "at_bound" not in d["wlf"]
+    assert not any(w.startswith(("WLF NOT DETERMINED", "SUPERPOSITION FAILS")) for w in default_result.warnings)
+
+
+def test_real_eplexor_verification_sweeps_say_why_they_do_not_superpose(registry):
+    """pyvisco's verification sweeps: below -10 degC the E' of every isotherm is flat to 0.05 decades
+    (read from the file: a glassy plateau) and E'' rises by the same ~0.13 decades from 46 to 100 Hz
+    at every temperature (an artefact at fixed measured frequency). The fit stacks those isotherms and
+    pins WLF C2 at its bound; the result says so first, naming the isotherms, and is marked unreliable."""
+    path = REAL_EXPORTS / "eplexor" / "pyvisco_verification_raw.xls"
+    ms = _eplexor(registry, path)
+    cold = [m for m in ms if m.metadata["temperature_C"] < -10]
+    for m in cold:  # the facts of the file, before any fit
+        e1 = m.data["storage_modulus_Pa"].to_numpy()
+        e2 = m.data["loss_modulus_Pa"].to_numpy()
+        f = m.data["frequency_Hz"].to_numpy()
+        assert np.log10(e1.max() / e1.min()) < 0.06
+        assert np.log10(e2[f == f.max()][0] / e2[np.argmin(abs(np.log10(f) - np.log10(46.4)))]) > 0.1
+    res = run(ms)
+    d = res.data
+    assert d["superposition"]["reliable"] is False
+    assert d["wlf"]["at_bound"] == "C2" and res.warnings[0].startswith("WLF NOT DETERMINED")
+    stacked = d["superposition"]["stacked_isotherms"][0]
+    assert stacked["temperatures_C"][0] == pytest.approx(-49.9, abs=0.1)
+    assert len(stacked["temperatures_C"]) >= len(cold) - 1
+    assert any("plateau" in r for r in stacked["reasons"]) and any("fixed measured" in r for r in stacked["reasons"])
+    assert any(w.startswith("SUPERPOSITION FAILS for the isotherms -49.9") for w in res.warnings[:4])
+
+
+def test_vendor_master_curve_that_dropped_points_is_split_by_its_frequency_runs(registry):
+    """pyvisco's shear master curve: 183 points for a shift list of 23 temperatures (the vendor
+    dropped overlapping points and whole isotherms). Split by runs of increasing frequency, every
+    isotherm returns to the measured 0.1..100 Hz grid (3 per decade) when divided by its listed a_T,
+    and mastering with the vendor's method (G' alone, horizontal only) follows its list."""
+    path = REAL_EXPORTS / "eplexor" / "pyvisco_shear_master.xls"
+    (master,) = _eplexor(registry, path)
+    from labfric.plugins.mastering import _unshift_vendor_master, _vendor_shift_list
+
+    vendor = _vendor_shift_list(master)
+    assert len(vendor["shifts"]) == 23 and master.n_rows == 183
+    parts = _unshift_vendor_master(master, vendor)
+    grid = np.log10(np.logspace(-1.0, 2.0, 10))
+    assert sum(p.n_rows for p in parts) == 183
+    for p in parts:
+        lf = np.log10(p.data["frequency_Hz"].to_numpy())
+        assert np.abs(lf[:, None] - grid[None, :]).min(axis=1).max() < 0.03
+    listed = {round(r["temperature_C"], 2) for r in vendor["shifts"]}
+    assert {round(p.metadata["temperature_C"], 2) for p in parts} <= listed
+    res = run([master], fit_on="storage", vertical_shift="none")
+    assert res.data["n_isotherms"] == len(parts) and res.data["modulus"] == "G"
+    assert any("dropped points" in w and "without any point" in w for w in res.warnings)
+    assert res.data["vendor_comparison"]["log10_aT_rms_difference"] < 1.0
