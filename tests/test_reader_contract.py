@@ -16,6 +16,7 @@ import shutil
 import warnings
 from pathlib import Path
 
+import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -23,6 +24,7 @@ from hypothesis import strategies as st
 from labfric.errors import InputError
 from labfric.measurement import CANONICAL_COLUMNS, canonical_columns
 from labfric.registry import build_registry
+from conftest import REAL_EXPORTS
 
 SAMPLES = Path(__file__).resolve().parents[1] / "sample_data"
 SKIP_SUFFIXES = {".md", ".toml", ".py", ".pyc"}
@@ -116,9 +118,11 @@ def _variants(data: bytes, draw) -> bytes:
                 b[draw(st.integers(0, len(b) - 1))] = draw(st.integers(0, 255))
         return bytes(b)
     if kind == "drop_lines":
+        # a seeded choice, not one drawn boolean per line: real exports have 16,000 lines
         lines = data.split(b"\n")
-        keep = draw(st.lists(st.booleans(), min_size=len(lines), max_size=len(lines)))
-        return b"\n".join(ln for ln, k in zip(lines, keep) if k)
+        rng = random.Random(draw(st.integers(0, 10**6)))
+        share = draw(st.sampled_from([0.01, 0.1, 0.5, 0.9]))
+        return b"\n".join(ln for ln in lines if rng.random() >= share)
     if kind == "empty_lines":
         return data.replace(b"\n", b"\n\n", draw(st.integers(1, 50)))
     return draw(st.binary(min_size=0, max_size=2048))
@@ -145,10 +149,80 @@ def test_damaged_files_read_or_fail_cleanly(path, tmp_path_factory, data):
     before = sorted(p.name for p in folder.iterdir())
     for reader in (None, owner(path)):
         try:
-            REGISTRY.read(target, reader=reader)
+            measurements = REGISTRY.read(target, reader=reader)
         except InputError as exc:
             assert "\n" not in str(exc)
             assert str(target) in str(exc)
+        else:
+            assert_finite_and_physical(measurements)
+    assert sorted(p.name for p in folder.iterdir()) == before
+
+
+def assert_finite_and_physical(measurements) -> None:
+    """What a read that succeeds guarantees (the core validation): rows, no inf, every value in
+    its physical range, and no canonical column the file held left without a value."""
+    from labfric.measurement import PHYSICAL_RANGE, REDUCED_FREQUENCY_MAX_HZ, TEXT_COLUMNS
+
+    for m in measurements:
+        if m.kind == "thermal.frames":
+            assert m.n_rows > 0
+            continue
+        assert len(m.data) > 0
+        for col in m.data.columns:
+            if col in TEXT_COLUMNS:
+                continue
+            v = m.data[col].to_numpy(dtype=float)
+            assert not np.isinf(v).any(), col
+            lo, hi, open_low = PHYSICAL_RANGE.get(col, (-np.inf, np.inf, False))
+            if col == "frequency_Hz" and m.metadata.get("frequency_is_reduced"):
+                hi = REDUCED_FREQUENCY_MAX_HZ
+            v = v[np.isfinite(v)]
+            assert np.all(v > lo) if open_low else np.all(v >= lo), col
+            assert np.all(v < hi), col
+        for col in (m.metadata.get("original_columns") or {}):
+            if col in m.data.columns and col not in TEXT_COLUMNS:
+                assert m.data[col].notna().any(), col
+
+
+#: The real exports of the shared folder and the reader that owns each (by folder, else by name)
+REAL_OWNERS = {"ares": "ares", "eplexor": "eplexor", "tribometer": "tribometer", "profilometer": "profilometer",
+               "zwick": "zwick"}
+
+
+def real_inputs() -> list[tuple[Path, str]]:
+    if not REAL_EXPORTS.is_dir():
+        return []
+    out = []
+    for p in sorted(REAL_EXPORTS.rglob("*")):
+        if not p.is_file() or p.name == "README.md":
+            continue
+        top = p.relative_to(REAL_EXPORTS).parts[0]
+        out.append((p, REAL_OWNERS.get(top) or ("eplexor" if "Eplexor" in p.name else "ares")))
+    return out
+
+
+REAL_FILES = real_inputs()
+
+
+@pytest.mark.skipif(not REAL_FILES, reason=f"real exports not available ({REAL_EXPORTS} absent)")
+@pytest.mark.parametrize("path,reader_name", REAL_FILES, ids=[p.name for p, _ in REAL_FILES])
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture,
+                                                                HealthCheck.too_slow])
+@given(data=st.data())
+def test_damaged_real_exports_read_or_fail_cleanly(path, reader_name, tmp_path_factory, data):
+    """The same damage on the files real instruments wrote: a clean InputError, or measurements
+    that hold only finite, physical values; never another exception; nothing written beside."""
+    folder = tmp_path_factory.mktemp("fuzz_real")
+    target = folder / path.name
+    target.write_bytes(_variants(path.read_bytes(), data.draw))
+    before = sorted(p.name for p in folder.iterdir())
+    for reader in (None, reader_name):
+        try:
+            measurements = REGISTRY.read(target, reader=reader)
+        except InputError as exc:
+            assert "\n" not in str(exc) and str(target) in str(exc)
+        else:
+            assert_finite_and_physical(measurements)
     assert sorted(p.name for p in folder.iterdir()) == before
 
 
