@@ -560,6 +560,8 @@ class _Table:
     notes: list[str] = field(default_factory=list)
     time: np.ndarray | None = None  # time (s) built from X0/Delta_X, when the file has no X column
     time_column: str | None = None  # the column holding time where the format defines it
+    #: channel -> (cells that are no number, first such row, its file line): those cells are NaN
+    unparsed: dict[str, tuple[int, int, int]] = field(default_factory=dict)
 
 
 CHUNK_ROWS = 1 << 18
@@ -576,6 +578,15 @@ class _Sink:
         self.arrays = {n: np.empty(max(capacity, 1)) for n in names if n in numeric}
         self.text: dict[str, tuple[list, list]] = {n: ([], []) for n in names if n not in numeric}
         self.n = 0
+        #: channel -> [cells that are no number, first such row, its file line]
+        self.unparsed: dict[str, list[int]] = {}
+
+    def truncate(self, n: int) -> None:
+        """Forget the rows from ``n`` on (a block parsed again after a bad token)."""
+        self.n = n
+        for name, (rows, values) in self.text.items():
+            kept = [(r[r < n], v[r < n]) for r, v in zip(rows, values)]
+            self.text[name] = ([r for r, _ in kept], [v for _, v in kept])
 
     def add(self, chunk: pd.DataFrame) -> None:
         k = len(chunk)
@@ -669,11 +680,15 @@ def _parse_into(sink: _Sink, path: Path, buf, windows: list[tuple[int, int]], se
         raise InputError(f"expected at most {len([n for n in names if not n.startswith('__')])} "
                          "fields in a data row, found more", path, line=line) from None
     except (ValueError, TypeError):
-        pass  # a token that is not a number in a numeric column: find it for the message
-    row_base = 0
+        pass  # a token that is not a number in a numeric column: parse the block again as text
+    # a bad token spoils its cell, never its column: the block once more, as text, each numeric
+    # column coerced (the cells that are no number become NaN and are counted; a column that is
+    # mostly text is no numeric channel: InputError naming its first bad cell)
+    sink.truncate(before)
     with pd.read_csv(io.BufferedReader(_ByteWindow(buf, windows), 1 << 20), dtype=str,
                      chunksize=CHUNK_ROWS, **kwargs) as chunks:
         for frame in chunks:
+            converted = frame.copy()
             for name in names:
                 if name not in numeric:
                     continue
@@ -685,11 +700,28 @@ def _parse_into(sink: _Sink, path: Path, buf, windows: list[tuple[int, int]], se
                 bad = values.isna() & text.notna() & (text != "") & ~text.isin(_NA_VALUES)
                 if bad.any():
                     row = int(np.flatnonzero(bad.to_numpy())[0])
-                    line = _line_number(buf, start) + _row_to_line_offset(buf, start, end, row_base + row)
-                    raise InputError(f"expected a number in column {name!r}, found {str(col.iloc[row])!r}",
-                                     path, line=line)
-            row_base += len(frame)
-    raise InputError("the data rows could not be parsed as numbers", path, line=_line_number(buf, start))
+                    if int(bad.sum()) * 2 > int((text.notna() & (text != "")).sum()):
+                        line = _line_of_row(buf, windows, sep, sink.n - before + row)
+                        raise InputError(f"expected a number in column {name!r}, found {str(col.iloc[row])!r}",
+                                         path, line=line)
+                    if name not in sink.unparsed:
+                        line = _line_of_row(buf, windows, sep, sink.n - before + row)
+                        sink.unparsed[name] = [0, sink.n + row, line]
+                    sink.unparsed[name][0] += int(bad.sum())
+                converted[name] = values.astype(float)
+            sink.add(converted)
+    return sink.n - before
+
+
+def _line_of_row(buf, windows: list[tuple[int, int]], sep: str, row: int) -> int:
+    """File line (1-based) of the ``row``-th data row of the byte ranges ``windows`` (segment
+    headers between the ranges are not rows)."""
+    for a, b in windows:
+        n = _count_rows(buf, a, b, sep)
+        if row < n:
+            return _line_number(buf, a) + _row_to_line_offset(buf, a, b, row)
+        row -= n
+    return _line_number(buf, windows[-1][0])
 
 
 def _row_to_line_offset(buf, start: int, end: int, row: int) -> int:
@@ -1027,7 +1059,8 @@ class TribometerReader(Reader):
         if header.get("Date") or header.get("Time"):
             metadata["start_time"] = f"{header.get('Date', '')} {header.get('Time', '')}".strip()
         return _Table(names=[n for n in first_names if n in columns], columns=columns, units=units,
-                      header=header, metadata=metadata, notes=notes, time=time, time_column=time_name)
+                      header=header, metadata=metadata, notes=notes, time=time, time_column=time_name,
+                      unparsed={k: tuple(v) for k, v in sink.unparsed.items()})
 
     @staticmethod
     def _parse_segments(path: Path, buf, segments: list[dict[str, Any]], names: list[str], numeric: set[str],
@@ -1193,7 +1226,8 @@ class TribometerReader(Reader):
         metadata = {"format": "csv", "separator": sep, "decimal_separator": decimal,
                     "segments": 1, "segment_rows": [n_rows], "segment_start_rows": [0]}
         return _Table(names=names, columns=columns, units=units_written, header=header,
-                      metadata=metadata, notes=notes)
+                      metadata=metadata, notes=notes,
+                      unparsed={k: tuple(v) for k, v in sink.unparsed.items()})
 
     @staticmethod
     def _find_names_row(lines: list[str], opts: _Options) -> tuple[str, int] | None:
@@ -1338,9 +1372,12 @@ class TribometerReader(Reader):
         temperature = self._temperature(table, extra_cols, extra_units)
         if temperature is not None:
             metadata["temperature_C"] = temperature
+        source = {**({"time_s": table.time_column} if table.time_column else {}), **mapped}
+        rejected = {c: table.unparsed[source[c]] for c in frame.columns
+                    if c in source and source[c] in table.unparsed}
         return Measurement(kind=KIND, data=frame, units={c: SI_UNITS[c] for c in frame.columns},
                            metadata=metadata, header=dict(table.header), extra=extra,
-                           extra_units=extra_units, notes=notes)
+                           extra_units=extra_units, notes=notes, rejected_cells=rejected)
 
     @staticmethod
     def _unit_of(name: str, table: _Table, opts: _Options | None, col: str | None) -> str | None:

@@ -90,6 +90,7 @@ REDUCED_FREQUENCY_MAX_HZ = 1e40
 #: Per kind: columns a row cannot do without (the row is dropped when any is empty), and groups
 #: of which at least one must hold a value (the row is dropped when all are empty).
 ROW_NEEDS_ALL: dict[str, tuple[str, ...]] = {
+    "friction.run": ("time_s",),
     "surface.profile": ("x_m", "z_m"),
     # an over-range reading stays a NaN gap on the regular time grid (the logger wrote it so)
     "indentation.timeseries": ("time_s",),
@@ -190,8 +191,8 @@ class Measurement:
     notes: list[str] = field(default_factory=list)
     #: 1-based line in the file of each data row, where the reader knows it (for messages)
     row_lines: list[int] | None = None
-    #: cells the reader could not parse as numbers, column -> (count, first row index); merged
-    #: into the one warning ``validate`` gives
+    #: cells the reader could not parse as numbers, column -> (count, first row index[, its file
+    #: line]); merged into the one warning ``validate`` gives
     rejected_cells: dict[str, tuple[int, int]] = field(default_factory=dict)
 
     def __post_init__(self):
@@ -248,10 +249,14 @@ class Measurement:
         had_values: dict[str, bool] = {}
         bad_counts: dict[str, int] = {}
         first_bad: list[int] = []
-        for col, (count, first) in self.rejected_cells.items():
+        lines_of: dict[int, int] = {}  # row -> file line, where a reader gave it with the count
+        for col, entry in self.rejected_cells.items():
+            count, first = entry[0], entry[1]
             if count:
                 bad_counts[col] = bad_counts.get(col, 0) + int(count)
                 first_bad.append(int(first))
+                if len(entry) > 2 and entry[2] is not None:
+                    lines_of[int(first)] = int(entry[2])
         for col in data.columns:
             if col in TEXT_COLUMNS or not pd.api.types.is_numeric_dtype(data[col]):
                 continue
@@ -303,16 +308,17 @@ class Measurement:
         dropped_rows = int((~keep).sum())
         if bad_counts or dropped_rows:
             first = min(first_bad) if first_bad else int(np.flatnonzero(~keep)[0])
+            where = f"line {lines_of[first]}" if first in lines_of else self._where(first)
             cells = sum(bad_counts.values())
             detail = ", ".join(f"{c} {k}" for c, k in bad_counts.items())
             if cells:
                 msg = (f"{what}{cells} cell(s) not a finite physical value dropped ({detail}), "
-                       f"first at {self._where(first)}")
+                       f"first at {where}")
                 if dropped_rows:
                     msg += f"; {dropped_rows} of {n} row(s) left without a value dropped"
             else:
                 msg = (f"{what}{dropped_rows} of {n} row(s) without a value (empty or over-range "
-                       f"cells) dropped, first at {self._where(first)}")
+                       f"cells) dropped, first at {where}")
             self.notes.append(msg)
             warnings.warn(f"{path}: {msg}" if path else msg, ReaderWarning, stacklevel=3)
         if dropped_rows:

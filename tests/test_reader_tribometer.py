@@ -276,7 +276,6 @@ def test_bad_inputs_raise_input_error(samples, tmp_path):
         "segment_cut.lvm": good[:good.index(b"X_Value")],  # header, no data
         "garbage.csv": b"this is not\na tribometer file\n",
         "names_only.csv": "Zeit;Weg;Normalkraft;Reibkraft\ns;mm;N;N\n".encode(),
-        "bad_token.lvm": good.replace(b"\n0.2000\t", b"\n0.2000x\t", 1),
         "too_many_fields.lvm": good.replace(b"\n0.2000\t", b"\n0.2000\t1\t2\t3\t4\t5\t6\t7\t", 1),
     }
     for name, data in cases.items():
@@ -285,10 +284,18 @@ def test_bad_inputs_raise_input_error(samples, tmp_path):
         with pytest.raises(InputError) as err:
             READER.read(path)
         assert str(path) in str(err.value) and "\n" not in str(err.value), name
+    # a bad token spoils its cell, never its column: one warning counts it and names its line
     bad = tmp_path / "bad_token.lvm"
-    with pytest.raises(InputError, match="expected a number") as err:
+    bad.write_bytes(good.replace(b"\n0.2000\t", b"\n0.2000x\t", 1))
+    line = good[:good.index(b"\n0.2000\t") + 1].count(b"\n") + 1
+    from labfric.registry import build_registry
+
+    with pytest.warns(UserWarning, match=rf"1 cell\(s\) not a finite physical value dropped .*first at line {line}"):
+        (m,) = build_registry().read(bad, reader="tribometer")
+    assert m.n_rows == READER.read(samples / EN_LVM)[0].n_rows - 1  # the row without its time
+    bad.write_bytes(good.replace(b"\t", b"\tjunk", 400))  # most cells of the first columns: no numbers
+    with pytest.raises(InputError, match="expected a number"):
         READER.read(bad)
-    assert err.value.line == good[:good.index(b"\n0.2000\t") + 1].count(b"\n") + 1
     with pytest.raises(InputError):
         READER.read(REAL_ARES)
     # a bad number in the second of two segments: still the exact line
@@ -297,9 +304,9 @@ def test_bad_inputs_raise_input_error(samples, tmp_path):
     row = de.index(b"\r\n", second) + 2 + de[de.index(b"\r\n", second) + 2:].index(b"\r\n") + 2
     broken = tmp_path / DE_LVM
     broken.write_bytes(de[:row] + b"##" + de[row:])
-    with pytest.raises(InputError, match="expected a number") as err:
-        READER.read(broken, channels=truth.CHANNEL_MAP_DE)
-    assert err.value.line == de[:row].count(b"\n") + 1
+    line = de[:row].count(b"\n") + 1
+    with pytest.warns(UserWarning, match=rf"first at line {line}\b"):
+        build_registry().read(broken, reader="tribometer", options={"channels": truth.CHANNEL_MAP_DE})
 
 
 @pytest.mark.parametrize("name", [DE_LVM, EN_LVM, DE_CSV])
