@@ -657,7 +657,7 @@ def _parse_into(sink: _Sink, path: Path, buf, windows: list[tuple[int, int]], se
     windows = [(a, b) for a, b in windows if b > a]
     if not windows:
         return 0
-    start, end = windows[0][0], windows[-1][1]
+    start = windows[0][0]
     names, numeric = sink.names, sink.numeric
     # numbers as float64; the rest (comments, status text) as plain objects: pandas' string
     # dtype would convert every row of a mostly empty comment column once more
