@@ -239,15 +239,25 @@ class ContactAngleReader(Reader):
                                  "(file cut off or damaged?)", path, first_line + j)
             r.extend([""] * (len(names) - len(r)))
 
+        rejected: dict[str, tuple[int, int, int]] = {}
+
         def numeric(role: str) -> np.ndarray:
             k = roles[role]
             out = np.empty(len(body))
+            bad = []
             for j, r in enumerate(body):
                 v = parse_float(r[k], decimal)
                 if v is None:
-                    raise InputError(f"expected a number in column {names[k]!r}, found {r[k]!r}", path,
-                                     first_line + j, names[k])
+                    bad.append(j)
+                    v = math.nan
                 out[j] = v
+            if bad:
+                # a bad token spoils its cell, never its column (unless the column is mostly text)
+                if len(bad) * 2 > sum(1 for r in body if r[k].strip()):
+                    j = bad[0]
+                    raise InputError(f"expected a number in column {names[k]!r}, found {body[j][k]!r}", path,
+                                     first_line + j, names[k])
+                rejected[role] = (len(bad), bad[0], first_line + bad[0])
             unit = units[k] or _DEFAULT_UNIT[role]
             si = to_si(out, unit, _EXPECT[role])
             if si is None:
@@ -329,7 +339,8 @@ class ContactAngleReader(Reader):
                 metadata["temperature_C"] = t
         metadata["instrument"] = "sessile drop (contact angle)"
         return [Measurement(kind="wetting.contact_angles", data=frame, metadata=metadata, header=header,
-                            extra=extra, extra_units=extra_units, notes=notes)]
+                            extra=extra, extra_units=extra_units, notes=notes,
+                            rejected_cells={c: v for c, v in rejected.items() if c in frame.columns})]
 
     @staticmethod
     def _frame_liquid(path: Path, header: dict[str, str], options: dict) -> tuple[str, str]:

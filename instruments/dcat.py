@@ -181,14 +181,24 @@ class DcatReader(Reader):
         if "force" in roles and "weight" in roles:
             del roles["weight"]  # a force column is the reading itself; the weight is derived from it
 
+        unparsed: dict[int, tuple[int, int, int]] = {}
+
         def numeric(k: int) -> np.ndarray:
             out = np.empty(len(rows))
+            bad = []
             for j, r in enumerate(rows):
                 v = parse_float(r[k], decimal) if k < len(r) else math.nan
                 if v is None:
-                    raise InputError(f"expected a number in column {names[k]!r}, found {r[k]!r}", path,
-                                     row_lines[j], names[k])
+                    bad.append(j)
+                    v = math.nan
                 out[j] = v
+            if bad:
+                # a bad token spoils its cell, never its column (unless the column is mostly text)
+                if len(bad) * 2 > sum(1 for r in rows if k < len(r) and r[k].strip()):
+                    j = bad[0]
+                    raise InputError(f"expected a number in column {names[k]!r}, found {rows[j][k]!r}", path,
+                                     row_lines[j], names[k])
+                unparsed[k] = (len(bad), bad[0], row_lines[bad[0]])
             return out
 
         original_units: dict[str, str] = {}
@@ -275,8 +285,12 @@ class DcatReader(Reader):
         changes = np.flatnonzero(phase[1:] != phase[:-1])
         n_advancing = int(np.sum(phase[np.r_[0, changes + 1]] == "advancing"))
         metadata["n_cycles"] = n_advancing
+        column_of = {roles.get("depth"): "depth_m", roles.get("force", roles.get("weight")): "force_N",
+                     roles.get("time"): "time_s"}
+        rejected = {column_of[k]: v for k, v in unparsed.items() if column_of.get(k) in frame.columns}
         return [Measurement(kind="wetting.wilhelmy", data=frame, metadata=metadata, header=header,
-                            extra=extra, extra_units=extra_units, notes=notes)]
+                            extra=extra, extra_units=extra_units, notes=notes,
+                            rejected_cells=rejected if len(frame) == len(rows) else {})]
 
     # --- pieces -------------------------------------------------------------------------------
     @staticmethod

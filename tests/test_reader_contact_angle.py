@@ -160,6 +160,19 @@ def test_sniff_recognises_only_contact_angle_files(reader):
     assert reader.sniff(SAMPLES / "ir_camera_sequence") == 0.0
 
 
+def test_a_bad_angle_token_spoils_its_cell_and_names_its_line(registry, tmp_path):
+    good = (SAMPLES / "contact_angle_sca_water.txt").read_bytes()
+    lines = good.split(b"\r\n")
+    names_at = next(i for i, ln in enumerate(lines) if ln.startswith(b"No.\t"))
+    path = tmp_path / "water_text_in_angle.txt"
+    path.write_bytes(b"\r\n".join(lines[:names_at + 3] + [b"3\t1,00\tn/a?\t90,1\t90,2\t4,99\t2,6"]))
+    with pytest.warns(UserWarning, match=rf"\(theta_left_deg 1\), first at line {names_at + 4}\b"):
+        (m,) = registry.read(path, reader="contact_angle")
+    # the left angle of that row is empty; its mean angle is the right one alone (90,2 in the file)
+    assert m.n_rows == 3 and np.isnan(m.data["theta_left_deg"].iloc[2])
+    assert m.data["theta_deg"].iloc[2] == pytest.approx(90.2)
+
+
 def test_damaged_files_raise_input_error(registry, reader, tmp_path):
     good = (SAMPLES / "contact_angle_sca_water.txt").read_bytes()
     lines = good.split(b"\r\n")
@@ -171,7 +184,6 @@ def test_damaged_files_raise_input_error(registry, reader, tmp_path):
         "cut_mid_row": b"\r\n".join(lines[:names_at + 6]) + b"\r\n6\t2,50\t91",
         "garbage": b"%PDF-1.4 nothing to see\n\x01\x02 here\n",
         "binary": bytes(range(256)) * 8,
-        "text_in_angle": b"\r\n".join(lines[:names_at + 3] + [b"3\t1,00\tn/a?\t90,1\t90,2\t4,99\t2,6"]),
         "no_angle_at_all": b"Liquid\tWater\n\nNo.\tTime [s]\tCA left [\xb0]\tCA right [\xb0]\n1\t0\t\t\n",
     }
     for key, content in cases.items():

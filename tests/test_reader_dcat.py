@@ -166,7 +166,6 @@ def _damaged_files(tmp_path: Path) -> dict[str, Path]:
         "cut_mid_row": b"\r\n".join(lines[:names_at + 40]) + b"\r\n1\tAdvancing\t20.00",
         "garbage_text": b"lorem ipsum dolor sit amet\nconsectetur adipiscing\n",
         "binary": bytes(range(256)) * 4,
-        "text_in_force": b"\r\n".join(lines[:names_at + 3] + [b"1\tAdvancing\t1.00\t0.200\toverload!"]),
         "bad_force_unit": b"Liquid\tWater\nSample width [mm]\t20\n\nPosition [mm]\tForce [Pa]\n0\t1\n1\t2\n",
     }
     out = {}
@@ -184,6 +183,19 @@ def test_damaged_files_raise_input_error(registry, reader, tmp_path):
         with pytest.raises(InputError):
             registry.read(path, reader="dcat")
         assert 0.0 <= reader.sniff(path) <= 1.0
+
+
+def test_a_bad_force_token_spoils_its_cell_and_names_its_line(registry, tmp_path):
+    good = (SAMPLES / "dcat_wilhelmy_force.txt").read_bytes()
+    lines = good.split(b"\r\n")
+    names_at = next(i for i, ln in enumerate(lines) if ln.startswith(b"Cycle\tSegment"))
+    rows = [ln for ln in lines[names_at + 1:names_at + 5] if ln.strip()]
+    path = tmp_path / "dcat_text_in_force.txt"
+    path.write_bytes(b"\r\n".join(lines[:names_at + 1] + rows + [b"1\tAdvancing\t1.00\t0.200\toverload!"]))
+    line = names_at + 1 + len(rows) + 1
+    with pytest.warns(UserWarning, match=rf"force_N 1\), first at line {line}\b"):
+        (m,) = registry.read(path, reader="dcat")
+    assert m.n_rows == len(rows)  # the row without its force is dropped
 
 
 def test_damaged_row_is_named_by_line(reader, tmp_path):
