@@ -202,7 +202,14 @@ class ProfilometerReader(Reader):
 
     # --- reading ------------------------------------------------------------------------------
     def read(self, path: Path, **options) -> list[Measurement]:
-        path = Path(path)
+        self._rejected: dict[int, tuple[int, int, int]] = {}
+        measurements = self._read(Path(path), **options)
+        if self._rejected and len(measurements) == 1 and measurements[0].metadata.get("dialect") != "gwyddion":
+            m = measurements[0]
+            m.rejected_cells = {col: self._rejected[k] for k, col in ((0, "x_m"), (1, "z_m")) if k in self._rejected}
+        return measurements
+
+    def _read(self, path: Path, **options) -> list[Measurement]:
         binary = _magic_format(path)
         if binary:
             return self._read_with_surface_topography(path, binary, options)
@@ -435,6 +442,7 @@ class ProfilometerReader(Reader):
     def _numbers(self, path: Path, rows: list[tuple[int, str]], delimiter: str | None, decimal: str,
                  width: int) -> np.ndarray:
         out = np.empty((len(rows), width))
+        bad: dict[int, list[tuple[int, int, str]]] = {}
         for j, (lineno, line) in enumerate(rows):
             fields = self._split(line, delimiter)
             if len(fields) != width:
@@ -443,8 +451,14 @@ class ProfilometerReader(Reader):
             for k, token in enumerate(fields):
                 v = parse_float(token, decimal)
                 if v is None:
-                    raise InputError(f"expected a number, found {token!r}", path, lineno)
+                    bad.setdefault(k, []).append((j, lineno, token))
+                    v = math.nan
                 out[j, k] = v
+        for k, cells in bad.items():
+            # a bad token spoils its cell, never its column (unless the column is mostly text)
+            if len(cells) * 2 > len(rows):
+                raise InputError(f"expected a number, found {cells[0][2]!r}", path, cells[0][1])
+        self._rejected = {k: (len(cells), cells[0][0], cells[0][1]) for k, cells in bad.items()}
         if out.shape[0] < 2 and width <= 2:
             raise InputError("a profile needs at least two points", path)
         return out

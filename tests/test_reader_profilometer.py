@@ -145,6 +145,18 @@ def test_sniff_recognises_only_profiles(reader):
     assert reader.sniff(SAMPLES / "ir_camera_sequence") == 0.0
 
 
+def test_a_text_height_spoils_its_point_and_names_its_line(registry, tmp_path):
+    plain = (SAMPLES / "profilometer_plain.txt").read_bytes()
+    body = plain[:3000].rsplit(b"\n", 1)[0]
+    path = tmp_path / "plain_text_value.txt"
+    path.write_bytes(body + b"\n0.5000 spike\n")
+    points = sum(1 for ln in body.split(b"\n") if ln.strip() and not ln.lstrip().startswith((b"#", b"%")))
+    line = body.count(b"\n") + 2
+    with pytest.warns(UserWarning, match=rf"\(z_m 1\), first at line {line}\b"):
+        (m,) = registry.read(path, reader="profilometer")
+    assert m.n_rows == points  # the data lines before the spoilt one; it is dropped
+
+
 def test_damaged_files_raise_input_error(registry, reader, tmp_path):
     plain = (SAMPLES / "profilometer_plain.txt").read_bytes()
     dektak = (SAMPLES / "profilometer_dektak.csv").read_bytes()
@@ -153,7 +165,6 @@ def test_damaged_files_raise_input_error(registry, reader, tmp_path):
         "empty.txt": b"",
         "comments_only.txt": b"# x [mm] z [um]\n# nothing measured\n",
         "plain_cut_mid_line.txt": plain[:plain.index(b"\n", 5000)] + b"\n1.2345",
-        "plain_text_value.txt": plain[:3000].rsplit(b"\n", 1)[0] + b"\n0.5000 spike\n",
         "dektak_header_only.csv": dektak[:dektak.index(b"(\xc2\xb5m)")],
         "dektak_cut_mid_line.csv": dektak[:dektak.index(b"\r\n", 2000)] + b"\r\n1000.000",
         "gwyddion_no_width.txt": gwy.replace(b"# Width: 102.400 mm\n", b""),
