@@ -295,12 +295,21 @@ class ZwickReader(Reader):
                 texts[k] = raw
                 bad_cell[k] = bad
 
+        rejected: dict[str, tuple[int, int, int]] = {}
+
         def numeric(quantity: str, k: int | None) -> np.ndarray | None:
             if k is None:
                 return None
             if k in texts:
-                raise InputError(f"{where}column {names[k]!r} ({quantity}) holds {texts[k][bad_cell[k]]!r}, "
-                                 "expected a number", path, table.first_line + bad_cell[k], names[k])
+                raw = texts[k]
+                parsed = [parse_float(v, table.decimal) for v in raw]
+                bad = [j for j, v in enumerate(parsed) if v is None]
+                # a bad token spoils its cell, never its column (unless the column is mostly text)
+                if len(bad) * 2 > sum(1 for v in raw if v.strip()):
+                    raise InputError(f"{where}column {names[k]!r} ({quantity}) holds {raw[bad_cell[k]]!r}, "
+                                     "expected a number", path, table.first_line + bad_cell[k], names[k])
+                rejected[quantity] = (len(bad), bad[0], table.first_line + bad[0])
+                return np.array([math.nan if v is None else v for v in parsed], dtype=float)
             return values[k]
 
         strain_name = options.get("strain_column")
@@ -466,8 +475,12 @@ class ZwickReader(Reader):
         }
         if facts["mode"] is None:
             notes.append("test mode unknown: pass --option mode=uniaxial|pure_shear|equibiaxial")
+        column_of = {"time": "time_s", "force": "force_N", "travel": "travel_m", "strain": "strain",
+                     "stress": "stress_Pa", "cycle": "cycle"}
+        cells = {column_of[q]: v for q, v in rejected.items() if column_of.get(q) in frame.columns}
         return Measurement(kind="quasistatic.stress_strain", data=frame, metadata=metadata,
-                           header=dict(table.header), extra=extra, extra_units=extra_units, notes=notes)
+                           header=dict(table.header), extra=extra, extra_units=extra_units, notes=notes,
+                           rejected_cells=cells if len(frame) == n else {})
 
 
 # ---------------------------------------------------------------------------------------------
