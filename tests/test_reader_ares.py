@@ -121,3 +121,43 @@ def test_sniff_rejects_other_text(tmp_path):
     other = tmp_path / "profile.csv"
     other.write_text("x,z\n0,1\n1,2\n")
     assert reader.sniff(other) == 0.0
+
+
+def _lims_cut_before_the_data_of_step(samples, step: int) -> str:
+    """The LIMS sample cut just before the first 'Data point' row of its ``step``-th step (1-based)."""
+    text = (samples / "ares_lims_frequency_sweeps.txt").read_text(encoding="utf-8")
+    pos = 0
+    for _ in range(step):
+        pos = text.index("[Step]", pos) + 1
+    return text[: text.index("Data point", pos)]
+
+
+def test_a_file_whose_only_step_holds_no_rows_is_refused_naming_the_step(registry, samples, tmp_path):
+    path = tmp_path / "cut.txt"
+    text = _lims_cut_before_the_data_of_step(samples, 1)
+    path.write_text(text, encoding="utf-8")
+    declared = text.rsplit("Number of points\t", 1)[1].split("\n", 1)[0]
+    with pytest.raises(InputError, match=rf"no data rows: step 'Frequency sweep \(60.0 °C\)' \(declares {declared} "
+                                         "points\\) holds none"):
+        registry.read(path)
+
+
+def test_a_truncated_last_step_is_skipped_with_a_warning(registry, samples, tmp_path):
+    path = tmp_path / "cut.txt"
+    path.write_text(_lims_cut_before_the_data_of_step(samples, 2), encoding="utf-8")
+    with pytest.warns(UserWarning, match=r"step 'Frequency sweep \(50.0 °C\)' \(declares 12 points\) holds no data rows"):
+        ms = registry.read(path)
+    assert len(ms) == 1 and ms[0].n_rows == 12
+    assert ms[0].metadata["empty_steps"] == ["'Frequency sweep (50.0 °C)' (declares 12 points)"]
+
+
+def test_fewer_rows_than_declared_warn_with_both_counts(registry, samples, tmp_path):
+    text = (samples / "ares_lims_frequency_sweeps.txt").read_text(encoding="utf-8")
+    first = text.index("Data point")
+    second_step = text.index("[Step]", first)
+    rows = text[first:second_step].rstrip("\n").split("\n")
+    path = tmp_path / "short.txt"
+    path.write_text(text[:first] + "\n".join(rows[:5]) + "\n", encoding="utf-8")
+    with pytest.warns(UserWarning, match=rf"declares {len(rows)} points, 5 found"):
+        (m,) = registry.read(path)
+    assert m.n_rows == 5
