@@ -323,3 +323,15 @@ def test_vendor_master_curve_that_dropped_points_is_split_by_its_frequency_runs(
     assert res.data["n_isotherms"] == len(parts) and res.data["modulus"] == "G"
     assert any("dropped points" in w and "without any point" in w for w in res.warnings)
     assert res.data["vendor_comparison"]["log10_aT_rms_difference"] < 1.0
+
+
+def test_synthetic_eplexor_sample_masters_to_its_generator_truth(registry, samples):
+    """The demo's Eplexor input (E = 3 G of the ARES sample's H-CB40): the WLF of Table 8
+    (C1 = 4.87, C2 = 70.25 K at 20 degC) comes back from the tension moduli."""
+    from labfric.samplegen import ares as truth
+
+    ms = registry.read(samples / "eplexor_synthetic_sweeps.xlsx")
+    d = run(ms, reference_temperature=20.0).data
+    assert d["modulus"] == "E" and d["superposition"]["reliable"]
+    assert d["wlf"]["C1"] == pytest.approx(truth.WLF["C1"], rel=0.05)
+    assert d["wlf"]["C2"] == pytest.approx(truth.WLF["C2"], rel=0.05)
