@@ -48,8 +48,10 @@ _BINARY_FORMATS = {".frt": (b"FRTM_",), ".vk4": (b"VK4_",)}
 _COMMENT = ("#", "%")
 
 # lengths the core unit table lacks or spells otherwise (Dektak writes Å, sometimes 'A' or 'ang')
-_EXTRA_LENGTHS = {"å": 1e-10, "a": 1e-10, "ang": 1e-10, "angstrom": 1e-10,
-                  "micron": 1e-6, "microns": 1e-6, "mum": 1e-6, "mu": 1e-6, "μ": 1e-6, "µ": 1e-6}
+_EXTRA_LENGTHS = {"å": 1e-10, "a": 1e-10, "ang": 1e-10, "angstrom": 1e-10, "angstroms": 1e-10,
+                  "micron": 1e-6, "microns": 1e-6, "mum": 1e-6, "mu": 1e-6, "μ": 1e-6, "µ": 1e-6,
+                  "micrometer": 1e-6, "micrometers": 1e-6, "micrometre": 1e-6, "nanometer": 1e-9,
+                  "nanometers": 1e-9, "millimeter": 1e-3, "millimeters": 1e-3}
 _X_NAMES = ("x", "position", "distance", "lateral", "length", "horizontal distance", "scan position",
             "lateral position")
 _Z_NAMES = ("z", "height", "heights", "profile", "y", "h", "raw data", "total profile", "elevation",
@@ -82,13 +84,39 @@ def _units_from_text(text: str) -> tuple[str | None, str | None]:
     return x_unit, z_unit
 
 
+def _name_and_unit(field: str) -> tuple[str, str]:
+    """'Lateral(µm)' -> ('Lateral', 'µm'); the real Dektak CSV writes the unit as a last word:
+    'Lateral um' -> ('Lateral', 'um'), 'Raw Micrometer' -> ('Raw', 'Micrometer')."""
+    name, unit = split_name_unit(field)
+    if unit:
+        return name, unit
+    words = field.strip().split()
+    if len(words) > 1 and length_factor(words[-1]) is not None and words[-1].lower() not in ("a", "mu"):
+        return " ".join(words[:-1]), words[-1]
+    return field.strip(), ""
+
+
 def _dektak_names_row(fields: list[str]) -> bool:
     if len(fields) < 2:
         return False
-    first = _fold(split_name_unit(fields[0])[0])
-    second = _fold(split_name_unit(fields[1])[0])
+    first = _fold(_name_and_unit(fields[0])[0])
+    second = _fold(_name_and_unit(fields[1])[0])
     return (first == "horizontal distance" and second in ("raw data", "normal data", "height")) or \
-        (first.startswith("lateral") and second in ("total profile", "profile", "raw data", "height"))
+        (first.startswith("lateral") and second in ("total profile", "profile", "raw data", "height", "raw",
+                                                      "normal", "raw profile"))
+
+
+#: Section titles of the real Dektak CSV (the sections hold ``key,value`` lines)
+_DEKTAK_SECTIONS = ("scan parameters", "analytical results", "scan data")
+
+
+def _stylus_radius_m(text: str) -> float | None:
+    """'Radius: 2.5 µm' -> 2.5e-6."""
+    m = re.search(r"radius\s*:?\s*([-+]?\d+(?:[.,]\d+)?)\s*([^\s,]+)", text, re.IGNORECASE)
+    if not m:
+        return None
+    factor = length_factor(m.group(2))
+    return None if factor is None else float(m.group(1).replace(",", ".")) * factor
 
 
 def _is_gwyddion(lines: list[str]) -> bool:
@@ -174,7 +202,14 @@ class ProfilometerReader(Reader):
 
     # --- reading ------------------------------------------------------------------------------
     def read(self, path: Path, **options) -> list[Measurement]:
-        path = Path(path)
+        self._rejected: dict[int, tuple[int, int, int]] = {}
+        measurements = self._read(Path(path), **options)
+        if self._rejected and len(measurements) == 1 and measurements[0].metadata.get("dialect") != "gwyddion":
+            m = measurements[0]
+            m.rejected_cells = {col: self._rejected[k] for k, col in ((0, "x_m"), (1, "z_m")) if k in self._rejected}
+        return measurements
+
+    def _read(self, path: Path, **options) -> list[Measurement]:
         binary = _magic_format(path)
         if binary:
             return self._read_with_surface_topography(path, binary, options)
@@ -291,15 +326,24 @@ class ProfilometerReader(Reader):
     def _read_dektak(self, path: Path, lines: list[str], names_at: int, delimiter: str, options: dict,
                      notes: list[str]) -> list[Measurement]:
         header: dict[str, str] = {}
+        section = ""
+        sections: dict[str, dict[str, str]] = {}
         for ln in lines[:names_at]:
             fields = split_fields(ln, ",")
-            if fields and fields[0].strip():
-                value = " ".join(f for f in fields[1:] if f).strip()
-                header[fields[0].strip()] = value
+            if not fields or not fields[0].strip():
+                continue
+            if fields[0].strip().lower() in _DEKTAK_SECTIONS and not any(f.strip() for f in fields[1:]):
+                section = fields[0].strip()
+                continue
+            value = " ".join(f for f in fields[1:] if f).strip()
+            if section.lower() == "analytical results" and len(fields) > 2:
+                value = ",".join(fields[1:]).strip(",")
+            header[f"{section}/{fields[0].strip()}" if section else fields[0].strip()] = value
+            sections.setdefault(section, {})[fields[0].strip()] = value
         names = [f for f in split_fields(lines[names_at], delimiter)]
         while names and not names[-1]:
             names.pop()
-        units = [split_name_unit(nm)[1] for nm in names]
+        units = [_name_and_unit(nm)[1] for nm in names]
         i = names_at + 1
         if i < len(lines):
             cand = split_fields(lines[i], delimiter)
@@ -327,6 +371,18 @@ class ProfilometerReader(Reader):
         for key in ("Sample Name", "Date", "Stylus Force", "Stylus Type"):
             if key in header:
                 m.metadata[key.lower().replace(" ", "_")] = header[key]
+        scan = sections.get("Scan Parameters")
+        if scan:
+            m.metadata["scan_parameters"] = dict(scan)
+            if "Stylus" in scan:
+                m.metadata["stylus"] = scan["Stylus"]
+                radius = _stylus_radius_m(scan["Stylus"])
+                if radius is not None:
+                    m.metadata["stylus_radius_m"] = radius
+            if "Force" in scan:
+                m.metadata["stylus_force"] = scan["Force"]
+        if sections.get("Analytical Results"):
+            m.metadata["analytical_results"] = dict(sections["Analytical Results"])
         return [m]
 
     # SurfaceTopography (optional)
@@ -386,6 +442,7 @@ class ProfilometerReader(Reader):
     def _numbers(self, path: Path, rows: list[tuple[int, str]], delimiter: str | None, decimal: str,
                  width: int) -> np.ndarray:
         out = np.empty((len(rows), width))
+        bad: dict[int, list[tuple[int, int, str]]] = {}
         for j, (lineno, line) in enumerate(rows):
             fields = self._split(line, delimiter)
             if len(fields) != width:
@@ -394,8 +451,14 @@ class ProfilometerReader(Reader):
             for k, token in enumerate(fields):
                 v = parse_float(token, decimal)
                 if v is None:
-                    raise InputError(f"expected a number, found {token!r}", path, lineno)
+                    bad.setdefault(k, []).append((j, lineno, token))
+                    v = math.nan
                 out[j, k] = v
+        for k, cells in bad.items():
+            # a bad token spoils its cell, never its column (unless the column is mostly text)
+            if len(cells) * 2 > len(rows):
+                raise InputError(f"expected a number, found {cells[0][2]!r}", path, cells[0][1])
+        self._rejected = {k: (len(cells), cells[0][0], cells[0][1]) for k, cells in bad.items()}
         if out.shape[0] < 2 and width <= 2:
             raise InputError("a profile needs at least two points", path)
         return out
