@@ -96,30 +96,61 @@ def _numeric_setting(sweep) -> str | None:
 
 
 def _plots(sweep, step: str, table) -> list[tuple[str, Any]]:
+    """Each key number against the first numeric swept setting: per-speed numbers in one figure
+    (colour: the other settings, marker: the speed), then scalars, one figure each."""
     from labfric.figures import new_figure
 
     x_key = _numeric_setting(sweep)
     if x_key is None:
         return []
-    others = [k for k in sweep.variants[0].settings if k != x_key]
-    value_columns = [c for c in table.columns if c not in ("variant", "status") and c not in sweep.variants[0].settings]
-    figures = []
-    for column in value_columns[:MAX_PLOTS_PER_STEP]:
+    settings = list(sweep.variants[0].settings)
+    others = [k for k in settings if k != x_key]
+    values = [c for c in table.columns if c not in ("variant", "status") and c not in settings]
+    groups: dict[str, list[tuple[str, str]]] = {}
+    scalars = []
+    for column in values:
         if table[column].isna().all():
             continue
-        fig, ax = new_figure(5.6, 3.4)
-        groups = table.groupby([table[k].astype(str) for k in others], sort=False) if others else [("", table)]
-        for label, group in groups:
-            group = group.sort_values(x_key)
-            name = ", ".join(f"{k.rsplit('.', 1)[-1]}={g}" for k, g in
-                             zip(others, label if isinstance(label, tuple) else (label,))) if others else step
-            ax.plot(group[x_key], group[column], "o-", label=name)
+        if " @ " in column:
+            base, speed = column.split(" @ ", 1)
+            groups.setdefault(base, []).append((speed, column))
+        else:
+            scalars.append(column)
+    # the energy cross-check of a quantity adds nothing to the comparison of variants
+    bases = [b for b in groups if not (b.endswith("_energy") and b[:-len("_energy")] in groups)]
+    keyed = table.assign(_group=[", ".join(f"{k.rsplit('.', 1)[-1]}={table.at[i, k]}" for k in others) or step
+                                 for i in table.index])
+    markers = "osD^v<>px*"
+    figures = []
+
+    def axes(ylabel: str):
+        fig, ax = new_figure(5.4, 3.6)
         ax.set_xlabel(x_key)
-        ax.set_ylabel(column)
-        if len(table) > 1 and (table[x_key] > 0).all() and table[x_key].max() / table[x_key].min() >= 100:
+        ax.set_ylabel(ylabel)
+        x = table[x_key].astype(float)
+        if (x > 0).all() and x.max() / x.min() >= 100:
             ax.set_xscale("log")
-        ax.legend(fontsize=8)
+        else:
+            ax.ticklabel_format(axis="x", style="sci", scilimits=(-3, 4))
         ax.grid(alpha=0.3)
+        return fig, ax
+
+    for base in bases[:MAX_PLOTS_PER_STEP]:
+        fig, ax = axes(base)
+        for g, (label, group) in enumerate(keyed.groupby("_group", sort=False)):
+            group = group.sort_values(x_key)
+            for j, (speed, column) in enumerate(groups[base]):
+                ax.plot(group[x_key], group[column], linestyle="-", marker=markers[j % len(markers)],
+                        color=f"C{g % 10}", label=f"{label}, {speed}")
+        ax.legend(fontsize=7, ncol=1 if len(groups[base]) * keyed["_group"].nunique() <= 6 else 2)
+        figures.append((f"{step}: {base} against {x_key}, one curve per "
+                        + (", ".join(k.rsplit('.', 1)[-1] for k in others) + " and speed" if others else "speed"), fig))
+    for column in scalars[:max(0, MAX_PLOTS_PER_STEP - len(figures))]:
+        fig, ax = axes(column)
+        for g, (label, group) in enumerate(keyed.groupby("_group", sort=False)):
+            group = group.sort_values(x_key)
+            ax.plot(group[x_key], group[column], "o-", color=f"C{g % 10}", label=label)
+        ax.legend(fontsize=7)
         figures.append((f"{step}: {column} against {x_key}", fig))
     return figures
 
@@ -147,8 +178,9 @@ def _html(sweep, tables: dict[str, Any]) -> str:
         parts.append(f"<h3>Failed steps</h3><ul>{items}</ul>")
     parts.append("</section>")
     for step, table in tables.items():
-        figures = "".join(f"<figure><div class='svgwrap'>{to_svg(fig)}</div><figcaption>{escape(cap)}</figcaption></figure>"
-                          for cap, fig in _plots(sweep, step, table))
+        figures = "".join(f"<figure style='flex:1 1 460px;max-width:600px'><div class='svgwrap'>{to_svg(fig)}</div>"
+                          f"<figcaption>{escape(cap)}</figcaption></figure>" for cap, fig in _plots(sweep, step, table))
+        figures = f"<div style='display:flex;flex-wrap:wrap;gap:12px'>{figures}</div>" if figures else ""
         parts.append(f"<section id='{escape(step)}'><h2>{escape(step)}</h2>"
                      f"<div style='overflow-x:auto'>{html_table(table, max_rows=500)}</div>{figures}</section>")
     parts.append("</main>")
