@@ -1,0 +1,125 @@
+"""Heat build-up in a rubber block from its hysteresis losses (thesis section 4.6.2, Eqs. 115-117;
+physics.md section 8).
+
+The block is a semi-infinite solid y >= 0 (y the depth below the sliding surface) with the heat
+source of the dissipated power, Q(y) = Q0 exp(-a y) (W/m^3; Q0 and a from the exponential fit of
+the solver's dissipation profile), constant in time from t = 0, and starts at the lubricant's
+temperature. With the conductivity K (W/(m K)) and the diffusivity k (m^2/s):
+
+    d^2 T / dy^2 - (1/k) dT/dt + Q / K = 0                                         (Eq. 115)
+
+``boundary='fixed'`` (the lubricated case, Eq. 116: the liquid's high heat transfer holds the
+surface at its temperature, dT = 0 at y = 0) has the closed form of Carslaw & Jaeger (Conduction of
+Heat in Solids, 2nd ed. 1959, section 2.14) that the thesis quotes as Eq. 117:
+
+    dT = Q0/(K a^2) { -erf(w) + 1 - exp(-a y)
+                      + 1/2 exp(u^2 - a y) erfc(u - w) - 1/2 exp(u^2 + a y) erfc(u + w) },
+    u = a sqrt(k t), w = y / (2 sqrt(k t)).
+
+It tends to the steady state Q0/(K a^2) (1 - exp(-a y)), at most Q0/(K a^2) deep in the block,
+with the time scale 1/(k a^2). The products exp(.) erfc(.) are evaluated as
+erfcx(.) exp(-w^2) (``scipy.special.erfcx``), which neither overflows nor loses precision for
+a sqrt(k t) >> 1.
+
+``boundary='insulated'`` (no heat leaves through the surface, dT/dy = 0 at y = 0; the dry limit
+without heat transfer to the substrate) has no steady state; it is evaluated by Duhamel's
+principle with the even image of the source: dT(y, t) = (k Q0 / K) int_0^t G(y, s) ds with
+G(y, s) = 1/2 exp(a^2 k s) [exp(-a y) erfc((2 a k s - y)/(2 sqrt(k s))) + exp(a y) erfc((2 a k s + y)/(2 sqrt(k s)))],
+the source convolved with the heat kernel (the same expression with a minus sign between the
+terms is the fixed case, which the tests use as a check of both).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from labfric.errors import InputError
+
+
+def _check(Q0, a, conductivity, diffusivity):
+    if not (np.isfinite(Q0) and Q0 >= 0):
+        raise InputError(f"heat build-up: Q0 must be >= 0 W/m^3, got {Q0}")
+    if not (np.isfinite(a) and a > 0):
+        raise InputError(f"heat build-up: the decay rate a (1/m) must be > 0, got {a}")
+    if not (conductivity > 0 and diffusivity > 0):
+        raise InputError("heat build-up: conductivity and diffusivity must be > 0")
+
+
+def steady_rise_K(Q0: float, a: float, conductivity: float) -> float:
+    """The largest rise of the fixed-surface case, reached deep in the block as t -> inf."""
+    return Q0 / (conductivity * a * a)
+
+
+def temperature_rise_fixed(y, t, Q0: float, a: float, conductivity: float, diffusivity: float):
+    """dT (K) at depths ``y`` (m) and times ``t`` (s), broadcast together; Eq. 117."""
+    from scipy.special import erf, erfcx
+
+    _check(Q0, a, conductivity, diffusivity)
+    y = np.asarray(y, float)
+    t = np.asarray(t, float)
+    if np.any(y < 0) or np.any(t < 0):
+        raise InputError("heat build-up: depths and times must be >= 0")
+    y, t = np.broadcast_arrays(y, t)
+    out = np.zeros(y.shape)
+    pos = t > 0
+    yy, tt = y[pos], t[pos]
+    root = np.sqrt(diffusivity * tt)
+    u = a * root
+    w = yy / (2.0 * root)
+    # 1/2 exp(u^2 - a y) erfc(u - w): u^2 - a y = u^2 - 2 u w; for u - w >= 0 use erfcx
+    d = u - w
+    plus_term = np.where(d >= 0, erfcx(np.maximum(d, 0)) * np.exp(-w * w),
+                         np.exp(np.minimum(u * u - 2 * u * w, 700.0)) * (2.0 - erfcx(np.maximum(-d, 0)) * np.exp(-d * d)))
+    minus_term = erfcx(u + w) * np.exp(-w * w)
+    out[pos] = (Q0 / (conductivity * a * a)) * (-erf(w) + 1.0 - np.exp(-a * yy) + 0.5 * plus_term - 0.5 * minus_term)
+    return out
+
+
+def _kernel(y, s, a, k, sign):
+    from scipy.special import erfcx
+
+    root = np.sqrt(k * s)
+    w = y / (2 * root)
+    u = a * root
+    # exp(a^2 k s - a y) erfc(u - w) and exp(a^2 k s + a y) erfc(u + w), as in temperature_rise_fixed
+    d = u - w
+    first = np.where(d >= 0, erfcx(np.maximum(d, 0)) * np.exp(-w * w),
+                     np.exp(np.minimum(u * u - 2 * u * w, 700.0)) * (2.0 - erfcx(np.maximum(-d, 0)) * np.exp(-d * d)))
+    second = erfcx(u + w) * np.exp(-w * w)
+    return 0.5 * (first + sign * second)
+
+
+def temperature_rise_duhamel(y, t, Q0: float, a: float, conductivity: float, diffusivity: float,
+                             boundary: str = "insulated"):
+    """dT (K) by Duhamel's integral over the source's history (see the module docstring); ``y`` and
+    ``t`` scalars or 1-D arrays broadcast together. ``boundary`` 'insulated' or 'fixed'."""
+    from scipy.integrate import quad
+
+    _check(Q0, a, conductivity, diffusivity)
+    if boundary not in ("fixed", "insulated"):
+        raise InputError(f"heat build-up: boundary must be 'fixed' or 'insulated', got {boundary!r}")
+    sign = -1.0 if boundary == "fixed" else 1.0
+    y, t = np.broadcast_arrays(np.asarray(y, float), np.asarray(t, float))
+    out = np.zeros(y.shape)
+    for idx in np.ndindex(y.shape):
+        if t[idx] <= 0:
+            continue
+        yy = float(y[idx])
+        val, _ = quad(lambda s: float(_kernel(yy, s, a, diffusivity, sign)), 0.0, float(t[idx]),
+                      limit=200, epsabs=0.0, epsrel=1e-10)
+        out[idx] = diffusivity * Q0 / conductivity * val
+    return out
+
+
+def temperature_rise(y, t, Q0, a, conductivity, diffusivity, boundary: str = "fixed"):
+    """dT (K): the closed form for 'fixed', Duhamel's integral for 'insulated'."""
+    if boundary == "fixed":
+        return temperature_rise_fixed(y, t, Q0, a, conductivity, diffusivity)
+    return temperature_rise_duhamel(y, t, Q0, a, conductivity, diffusivity, boundary)
+
+
+def diffusivity_from(conductivity: float, specific_heat: float, density: float) -> float:
+    """k = K / (rho c) in m^2/s from K (W/(m K)), c (J/(kg K)) and rho (kg/m^3)."""
+    if not (conductivity > 0 and specific_heat > 0 and density > 0):
+        raise InputError("heat build-up: conductivity, specific heat and density must be > 0")
+    return conductivity / (specific_heat * density)
