@@ -139,6 +139,8 @@ class Analysis:
     ``inputs``: measurement kinds it consumes (a kind ending in '.' matches a family, 'dma.').
     ``needs``: results of other analyses it cannot run without (computed first).
     ``uses``: results it takes when the scene has them (optional).
+    ``collects``: results it takes from *every* step providing them (optional), each under the
+    key '<result>@<step>' of ``Inputs.results`` (e.g. all ``adhesion`` steps of a scene).
     ``provides``: the name of the result (defaults to the analysis name).
     ``version``: change it when the numbers would change; it is part of the cache key.
     """
@@ -150,6 +152,7 @@ class Analysis:
     inputs: tuple[str, ...] = ()
     needs: tuple[str, ...] = ()
     uses: tuple[str, ...] = ()
+    collects: tuple[str, ...] = ()
     parameters: tuple[Parameter, ...] = ()
     provides: str = ""
     min_inputs: int | None = None
@@ -196,6 +199,7 @@ class Analysis:
     def describe(self) -> dict[str, Any]:
         return {"name": self.name, "version": self.version, "description": self.description,
                 "inputs": list(self.inputs), "needs": list(self.needs), "uses": list(self.uses),
+                "collects": list(self.collects),
                 "provides": self.provides, "parameters": [p.describe() for p in self.parameters]}
 
 

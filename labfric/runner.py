@@ -123,6 +123,7 @@ class ReadStep:
     options: dict[str, str]
     key: str = ""
     error: str | None = None  # the file is missing or no reader recognises it
+    condition: str | None = None  # the scene input's lubricant, stamped on its measurements
 
 
 @dataclass
@@ -243,6 +244,9 @@ def plan_scene(reg, scene, only: list[str] | None = None) -> Plan:
             p = provider(step, r, required=False)
             if p is not None:
                 ups[r] = p
+        for r in analysis.collects:
+            for n in [n for n, a in analyses.items() if a.provides == r and n != name]:
+                ups[f"{r}@{n}"] = n
         for p in ups.values():
             visit(p)
         upstream[name] = ups
@@ -274,12 +278,13 @@ def plan_scene(reg, scene, only: list[str] | None = None) -> Plan:
             return rs
         kinds_cache[input_id] = tuple(reader.kinds)
         rs = ReadStep(name=f"read:{input_id}", input_id=input_id, path=inp.file, reader=reader.name,
-                      reader_version=str(reader.version), options=dict(inp.options))
+                      reader_version=str(reader.version), options=dict(inp.options), condition=inp.condition)
         try:
             deps = [sha256_path(d) for d in reader.dependencies(inp.file, **inp.options) if Path(d).exists()]
         except Exception:  # a reader's dependency lookup must not stop the plan
             deps = []
-        rs.key = make_key("read", sha256_path(inp.file), rs.reader, rs.reader_version, rs.options, deps)
+        labels = [{"condition": inp.condition}] if inp.condition else []  # unlabelled keys stay as they were
+        rs.key = make_key("read", sha256_path(inp.file), rs.reader, rs.reader_version, rs.options, deps, *labels)
         reads[input_id] = rs
         return rs
 
@@ -415,6 +420,7 @@ def _run_read(reg, store, s: ReadStep, outcome: Outcome) -> None:
         return
     cached = store.get_measurements(s.key)
     if cached is not None:
+        _label(cached, s.condition)
         outcome.measurements[s.input_id] = cached
         outcome.cached_reads.append(s.name)
         outcome.status[s.name] = "cached"
@@ -425,28 +431,45 @@ def _run_read(reg, store, s: ReadStep, outcome: Outcome) -> None:
         outcome.failed[s.name] = str(exc)
         outcome.status[s.name] = "failed"
         return
+    _label(measurements, s.condition)
     store.put_measurements(s.key, s.name, s.reader, s.reader_version, measurements)
     outcome.measurements[s.input_id] = measurements
     outcome.executed_reads.append(s.name)
     outcome.status[s.name] = "executed"
 
 
+def _label(measurements: list, condition: str | None) -> None:
+    if condition:
+        for m in measurements:
+            m.metadata["condition"] = condition
+
+
+def _step_context(s: AnalysisStep, scene) -> dict:
+    """Who the result is (step, upstream steps) and its inputs' condition: set on fresh and cached
+    results alike, so a renamed step or a reused result never carries stale names."""
+    conditions = sorted({i.condition for i in scene.inputs if f"read:{i.id}" in s.reads and i.condition})
+    return {"step": s.name, "upstream": dict(s.upstream),
+            "condition": conditions[0] if len(conditions) == 1 else (conditions or None)}
+
+
 def _run_analysis(store, s: AnalysisStep, scene, outcome: Outcome) -> None:
-    blocked = [d for d in s.reads + list(s.upstream.values()) if d in outcome.failed or
-               outcome.status.get(d) == "skipped"]
+    # a collected result ('<result>@<step>') that failed is only missing, it blocks nothing
+    blocked = [d for d in s.reads + [st for r, st in s.upstream.items() if "@" not in r]
+               if d in outcome.failed or outcome.status.get(d) == "skipped"]
     if blocked:
         outcome.failed[s.name] = f"skipped: needs {', '.join(blocked)}, which failed"
         outcome.status[s.name] = "skipped"
         return
     cached = store.get_result(s.key)
     if cached is not None:
+        cached.info.update(_step_context(s, scene))
         outcome.results[s.name] = cached
         outcome.cached.append(s.name)
         outcome.status[s.name] = "cached"
         return
     measurements = [m for r in s.reads for m in outcome.measurements.get(r.split(":", 1)[1], [])
                     if s.analysis.accepts(m.kind)]
-    results = {r: outcome.results[st] for r, st in s.upstream.items()}
+    results = {r: outcome.results[st] for r, st in s.upstream.items() if st in outcome.results}
     t0 = time.perf_counter()
     try:
         if s.analysis.min_inputs and len(measurements) < s.analysis.min_inputs:
@@ -466,7 +489,7 @@ def _run_analysis(store, s: AnalysisStep, scene, outcome: Outcome) -> None:
         outcome.status[s.name] = "failed"
         return
     result.info = _info(s.analysis, s.params, measurements, time.perf_counter() - t0)
-    result.info["step"] = s.name
+    result.info.update(_step_context(s, scene))
     store.put_result(s.key, s.name, s.analysis.name, s.analysis.version, result)
     outcome.results[s.name] = result
     outcome.executed.append(s.name)

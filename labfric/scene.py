@@ -16,6 +16,7 @@ id = "dma"
 file = "ares_lims_frequency_sweeps.txt"   # relative to the scene file
 reader = "ares"                           # optional: detected from the file
 options = { temperature_C = "20" }        # optional reader options
+condition = "water"                       # optional: the lubricant of a friction run (see below)
 [steps.mastering]                         # a step; its analysis is the step name ...
 inputs = ["dma"]                          # optional: default, every input of a kind it accepts
 params = { reference_temperature = 20.0 }
@@ -28,6 +29,13 @@ dir = "out"                               # default output folder (relative to t
 store = "cache/labfric.sqlite"            # default: beside the outputs
 show_inputs = "all"                       # the report shows every input ("used": only those used)
 ```
+
+Conditions: an input's ``condition`` names its lubricant ("dry", "water", "water+soap", "soap" or
+any name). A table ``[conditions.<name>]`` may give that condition's own values (``liquid``, the
+liquid's name in the wetting analyses; ``temperature_C``, ``pressure_Pa``); without one the name
+is the liquid and the scene's conditions hold. The runner puts the name into each measurement's
+metadata (``condition``) and into the step results' ``info["condition"]``, and it is part of the
+read's content key, so relabelling a run recomputes what depends on it.
 """
 
 from __future__ import annotations
@@ -48,6 +56,7 @@ class SceneInput:
     file: Path
     reader: str | None = None
     options: dict[str, str] = field(default_factory=dict)
+    condition: str | None = None  # the lubricant of a friction run: 'dry', 'water', ...
 
 
 @dataclass
@@ -123,8 +132,12 @@ def load_scene(path: str | Path) -> Scene:
         options = item.get("options", {}) or {}
         if not isinstance(options, dict):
             raise InputError(f"input {input_id!r}: options must be a table", path)
+        condition = item.get("condition")
+        if condition is not None and (not isinstance(condition, str) or not condition.strip()):
+            raise InputError(f"input {input_id!r}: condition must be a name such as \"dry\" or \"water\"", path)
         inputs.append(SceneInput(id=input_id, file=file if file.is_absolute() else base / file,
-                                 reader=item.get("reader"), options={str(a): str(b) for a, b in options.items()}))
+                                 reader=item.get("reader"), options={str(a): str(b) for a, b in options.items()},
+                                 condition=None if condition is None else condition.strip()))
     steps: dict[str, SceneStep] = {}
     for name, cfg in table("steps").items():
         if not isinstance(cfg, dict):
