@@ -16,4 +16,8 @@ BUILTINS = (
     "roughness",
     "profile_scales",
     "hysteresis",
+    "adhesion",
+    "wet_adhesion",
+    "friction_prediction",
+    "heat_buildup",
 )

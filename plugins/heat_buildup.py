@@ -1,0 +1,218 @@
+"""heat_buildup: the temperature rise of the rubber block from its hysteresis losses (thesis section
+4.6, Eqs. 115-117; physics.md section 8; numerics in ``labfric.models.heat_buildup``), and the IR
+camera's measured heating.
+
+The source Q0 exp(-a y): the parameters ``Q0`` (W/m^3) and ``decay_length`` (m, 1/a), else the
+``hysteresis`` result's ``dissipation_profile`` fit at the speed closest to ``speed`` (default
+0.1 m/s, the thesis' case). Thermal data: ``conductivity`` and ``diffusivity``, default the rubber
+row of thesis Table 17 (K = 0.23 W/(m K); k = K / (rho c) = 1.02e-7 m^2/s from its density and
+specific heat; the thesis' text uses k = 1.16e-7 m^2/s). ``boundary=fixed`` (default) holds the
+surface at the lubricant's temperature (Eq. 116, closed form Eq. 117); ``insulated`` lets no heat
+through the surface (Duhamel's integral). The source is constant in time and the material
+properties do not change with temperature (the thesis' simplification).
+
+Output (CLI contract): ``max_rise_K`` [{``time_s``, ``delta_T_K``, ``depth_m``}] (the largest rise
+over depth at each time, found on a fine depth grid), ``profiles`` [{``time_s``, ``depth_m``,
+``delta_T_K``}] at the chosen ``times`` and ``depths``, ``steady_rise_K`` (Q0/(K a^2), fixed case),
+``Q0_W_m3``, ``a_1_m``, ``surface_temperature_C``; with IR frames (``thermal.frames``) ``ir``
+{``max_rise_K`` [{``time_s``, ``delta_T_K``}] (hottest pixel minus the first frame's median),
+``leading_edge_K``, ``trailing_edge_K`` (the rise of the interface row's first and last
+``edge_pixels`` columns in the last frame; ``trailing_edge`` says which side trails)}.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pandas as pd
+
+from labfric import hookimpl
+from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
+from labfric.errors import InputError
+from labfric.models.heat_buildup import diffusivity_from, steady_rise_K, temperature_rise
+
+DEFAULT_TIMES_S = [0.1, 1.0, 10.0, 100.0]
+
+
+def _thermal(params: dict) -> tuple[float, float, str]:
+    K, k = params.get("conductivity"), params.get("diffusivity")
+    source = "parameters"
+    if K is None or k is None:
+        from labfric.data import read_table
+
+        t = read_table("thermal_table17.csv")
+        row = t[t["body"].str.strip().str.lower() == "rubber"].iloc[0]
+        K_tab = float(row["thermal_conductivity_W_per_mK"])
+        k_tab = diffusivity_from(K_tab, float(row["specific_heat_J_per_kgK"]), float(row["density_g_per_cm3"]) * 1e3)
+        K = K_tab if K is None else K
+        k = k_tab if k is None else k
+        source = "thesis Table 17 (rubber)" + (", parameters" if params.get("conductivity") or params.get("diffusivity") else "")
+    return float(K), float(k), source
+
+
+def _source(inputs: Inputs, params: dict, warnings: list) -> dict:
+    if params.get("Q0") is not None or params.get("decay_length") is not None:
+        if params.get("Q0") is None or params.get("decay_length") is None:
+            raise InputError("heat_buildup: give both Q0 (W/m^3) and decay_length (m), or neither")
+        if not params["decay_length"] > 0:
+            raise InputError(f"heat_buildup: decay_length must be > 0 m, got {params['decay_length']}")
+        return {"Q0_W_m3": float(params["Q0"]), "a_1_m": 1.0 / float(params["decay_length"]), "speed_m_s": None,
+                "r_squared": None, "source": "parameters"}
+    h = inputs.results.get("hysteresis")
+    if h is None or not h.data.get("dissipation_profile"):
+        raise InputError("heat_buildup needs the heat source: parameters Q0 and decay_length, or a hysteresis result "
+                         "with its dissipation_profile")
+    rows = [r for r in h.data["dissipation_profile"] if r.get("Q0_W_m3") is not None and r.get("a_1_m")]
+    if not rows:
+        raise InputError("heat_buildup: the hysteresis result's dissipation profile has no exponential fit")
+    target = float(params["speed"])
+    best = min(rows, key=lambda r: abs(math.log(r["speed_m_s"] / target)))
+    if abs(math.log10(best["speed_m_s"] / target)) > 0.05:
+        warnings.append(f"no dissipation profile at {target:g} m/s; the nearest, {best['speed_m_s']:g} m/s, is used")
+    return {"Q0_W_m3": float(best["Q0_W_m3"]), "a_1_m": float(best["a_1_m"]), "speed_m_s": float(best["speed_m_s"]),
+            "r_squared": best.get("r_squared"),
+            "source": f"hysteresis step {h.info.get('step') or ''} dissipation profile".replace("  ", " ")}
+
+
+def _ir(measurements: list, params: dict) -> dict | None:
+    frames = [m for m in measurements if "frames" in m.arrays]
+    if not frames:
+        return None
+    m = frames[0]
+    stack = np.asarray(m.arrays["frames"], float)
+    t = m.data["time_s"].to_numpy(float)
+    t = t - t[0]
+    base = float(np.nanmedian(stack[0]))
+    k = max(1, int(params["edge_pixels"]))
+    row = stack[-1, -1, :] if params["interface_row"] == "bottom" else stack[-1, 0, :]
+    left, right = float(np.nanmean(row[:k])) - base, float(np.nanmean(row[-k:])) - base
+    trailing, leading = (left, right) if params["trailing_edge"] == "left" else (right, left)
+    return {"max_rise_K": [{"time_s": float(a), "delta_T_K": float(np.nanmax(f) - base)} for a, f in zip(t, stack)],
+            "leading_edge_K": leading, "trailing_edge_K": trailing, "baseline_C": base,
+            "measurement": m.label, "n_frames": int(stack.shape[0])}
+
+
+def heat_buildup(inputs: Inputs, params: dict) -> Result:
+    warnings: list[str] = []
+    K, k, thermal_source = _thermal(params)
+    src = _source(inputs, params, warnings)
+    boundary = params["boundary"]
+    times = params.get("times") or DEFAULT_TIMES_S
+    if any(not (x > 0) for x in times):
+        raise InputError("heat_buildup: times must be > 0 s")
+    a = src["a_1_m"]
+    depths = params.get("depths") or [float(x) for x in np.array([0.0, 0.25, 0.5, 1.0, 2.0, 4.0]) / a]
+    if any(x < 0 for x in depths):
+        raise InputError("heat_buildup: depths must be >= 0 m")
+    # the hottest depth moves inwards with time: a fine grid out to a few diffusion lengths
+    y_fine = np.linspace(0.0, max(8.0 / a, 4.0 * math.sqrt(k * max(times))), 400)
+    max_rise = []
+    curve_t = np.logspace(math.log10(min(times)) - 1, math.log10(max(times)), 40)
+    if boundary == "fixed":
+        for tt in sorted(set(list(times) + list(curve_t))):
+            dT = temperature_rise(y_fine, tt, src["Q0_W_m3"], a, K, k, "fixed")
+            i = int(np.argmax(dT))
+            max_rise.append({"time_s": float(tt), "delta_T_K": float(dT[i]), "depth_m": float(y_fine[i])})
+    else:
+        for tt in sorted(set(times)):
+            dT = temperature_rise(np.array([0.0]), tt, src["Q0_W_m3"], a, K, k, "insulated")
+            max_rise.append({"time_s": float(tt), "delta_T_K": float(dT[0]), "depth_m": 0.0})
+    profiles = []
+    for tt in times:
+        dT = temperature_rise(np.asarray(depths, float), float(tt), src["Q0_W_m3"], a, K, k, boundary)
+        profiles += [{"time_s": float(tt), "depth_m": float(y), "delta_T_K": float(v)} for y, v in zip(depths, dT)]
+    ir = _ir(inputs.of_kind("thermal.frames"), params)
+    data = {"Q0_W_m3": src["Q0_W_m3"], "a_1_m": a, "decay_length_m": 1.0 / a, "source": src["source"],
+            "speed_m_s": src["speed_m_s"], "fit_r_squared": src["r_squared"], "conductivity_W_mK": K,
+            "diffusivity_m2_s": k, "thermal_source": thermal_source, "boundary": boundary,
+            "surface_temperature_C": params.get("surface_temperature"),
+            "steady_rise_K": steady_rise_K(src["Q0_W_m3"], a, K) if boundary == "fixed" else None,
+            "time_scale_s": 1.0 / (k * a * a), "max_rise_K": max_rise, "profiles": profiles, "ir": ir}
+    tables = {"max_rise": pd.DataFrame(max_rise).rename(columns={"time_s": "time (s)", "delta_T_K": "max rise (K)",
+                                                                 "depth_m": "at depth (m)"}),
+              "profiles": pd.DataFrame(profiles).rename(columns={"time_s": "time (s)", "depth_m": "depth (m)",
+                                                                 "delta_T_K": "rise (K)"})}
+    if ir:
+        tables["ir"] = pd.DataFrame(ir["max_rise_K"]).rename(columns={"time_s": "time (s)", "delta_T_K": "max rise (K)"})
+    return Result(data=data, tables=tables, warnings=warnings)
+
+
+def plot(result: Result) -> dict:
+    from labfric.figures import new_figure
+
+    d = result.data
+    fig, (ax, ax2) = new_figure(9.5, 3.8, ncols=2)
+    m = pd.DataFrame(d["max_rise_K"])
+    ax.plot(m["time_s"], m["delta_T_K"], "-", color="C0", label=f"predicted max rise ({d['boundary']} surface)")
+    if d.get("ir"):
+        ir = pd.DataFrame(d["ir"]["max_rise_K"])
+        ax.plot(ir["time_s"], ir["delta_T_K"], "s", color="C3", ms=4, label="IR camera: hottest pixel")
+    ax.set_xscale("log")
+    ax.set_xlabel("time (s)")
+    ax.set_ylabel("temperature rise ΔT (K)")
+    ax.grid(True, which="both", lw=0.3, alpha=0.5)
+    ax.legend(fontsize=7)
+    p = pd.DataFrame(d["profiles"])
+    for i, (t, g) in enumerate(p.groupby("time_s")):
+        ax2.plot(g["delta_T_K"], g["depth_m"] * 1e3, "o-", ms=3, color=f"C{i}", label=f"t = {t:g} s")
+    ax2.invert_yaxis()
+    ax2.set_xlabel("temperature rise ΔT (K)")
+    ax2.set_ylabel("depth (mm)")
+    ax2.legend(fontsize=7)
+    return {"heat_buildup": fig}
+
+
+def report(result: Result) -> ReportSection:
+    d = result.data
+    steady = "" if d["steady_rise_K"] is None else f", steady state at most {d['steady_rise_K']:.3g} K"
+    ir = ""
+    if d.get("ir"):
+        ir = (f" IR camera ({d['ir']['measurement']}): hottest pixel +{d['ir']['max_rise_K'][-1]['delta_T_K']:.2f} K "
+              f"after {d['ir']['max_rise_K'][-1]['time_s']:.3g} s; trailing edge +{d['ir']['trailing_edge_K']:.2f} K, "
+              f"leading edge +{d['ir']['leading_edge_K']:.2f} K.")
+    at = "" if d["speed_m_s"] is None else f" at {d['speed_m_s']:g} m/s"
+    html = (f"<p>Heat source Q0 = {d['Q0_W_m3']:.4g} W/m³, decay length 1/a = {d['decay_length_m'] * 1e3:.4g} mm "
+            f"({d['source']}{at}); K = "
+            f"{d['conductivity_W_mK']:.3g} W/(m K), k = {d['diffusivity_m2_s']:.3g} m²/s ({d['thermal_source']}); "
+            f"surface {d['boundary']}; time scale 1/(k a²) = {d['time_scale_s']:.3g} s{steady}. The thesis reports about "
+            f"7 K (multi-indenter) and 2 K (granite) at 100 mm/s, lubricated.{ir}</p>")
+    return ReportSection(title="Heat build-up", html=html, order=30,
+                         figures=[("Predicted temperature rise against time (and IR), and against depth",
+                                   plot(result)["heat_buildup"])],
+                         tables=[("Largest rise over depth against time", result.tables["max_rise"])])
+
+
+ANALYSIS = Analysis(
+    name="heat_buildup",
+    function=heat_buildup,
+    version="1",
+    description="temperature rise from the hysteresis losses (Eqs. 115-117) and the IR camera's heating",
+    inputs=("thermal.frames",),
+    uses=("hysteresis",),
+    parameters=(
+        Parameter("Q0", None, "W/m^3", "heat source at the surface (default: the hysteresis dissipation profile)"),
+        Parameter("decay_length", None, "m", "1/a of the source Q0 exp(-a y)"),
+        Parameter("speed", 0.1, "m/s", "sliding speed whose dissipation profile is used"),
+        Parameter("conductivity", None, "W/(m K)", "thermal conductivity K (default Table 17)"),
+        Parameter("diffusivity", None, "m^2/s", "thermal diffusivity k (default Table 17: K/(rho c))"),
+        Parameter("times", None, "s", "times of the profiles, comma separated", type="floats"),
+        Parameter("depths", None, "m", "depths of the profiles, comma separated (default 0..4/a)", type="floats"),
+        Parameter("surface_temperature", None, "degC", "lubricant / surface temperature",
+                  scene="conditions.temperature_C"),
+        Parameter("boundary", "fixed", "", "fixed: surface held at the lubricant's temperature (Eq. 116); "
+                  "insulated: no heat through the surface", type="str", choices=("fixed", "insulated")),
+        Parameter("trailing_edge", "left", "", "which image side is the block's trailing edge", type="str",
+                  choices=("left", "right")),
+        Parameter("interface_row", "bottom", "", "the image row of the sliding interface", type="str",
+                  choices=("bottom", "top")),
+        Parameter("edge_pixels", 2, "", "pixels averaged at each edge", type="int"),
+    ),
+    plot=plot,
+    report=report,
+)
+
+
+@hookimpl
+def register_analyses():
+    return [ANALYSIS]
