@@ -95,4 +95,47 @@ def write(out: Path, rng: np.random.Generator) -> list[Path]:
     path = out / "ir_camera_single_frame.csv"
     path.write_bytes(("\r\n".join(lines) + "\r\n").encode("latin-1"))
     written.append(path)
+    # drawn after the frames above, so those stayed byte for byte as they were
+    return written + write_lubricated(out, rng)
+
+
+# --- a lubricated sequence: the heat build-up of the hysteresis losses (issue 12) -----------------
+#
+# Truth: the camera looks at the side of the H-CB40 block sliding in water on the multi-indenter at
+# 100 mm/s; the interface is the bottom row, pixel pitch PIXEL_PITCH_M, so row HEIGHT - 1 - j shows
+# the depth y = j * PIXEL_PITCH_M. The heat source is the one labfric's hysteresis step of the demo
+# scene fits to its dissipation profile at 0.1 m/s, Q(y) = LUBRICATED_Q0_W_M3 exp(-LUBRICATED_A_1_M y),
+# in a semi-infinite block whose surface the water holds at T_WATER_C (thesis Eqs. 115-117, Table 17
+# rubber: K = 0.23 W/(m K), k = K / (rho c)); the field is the same along the block (x):
+#     T(x, y, t) = T_WATER_C + dT(y, t)   (labfric.models.heat_buildup.temperature_rise_fixed)
+# plus the camera's NETD_K noise. Frames at LUBRICATED_TIMES_S in ``ir_camera_lubricated/``.
+
+LUBRICATED_Q0_W_M3 = 8508149.069982164
+LUBRICATED_A_1_M = 4726.221219155551
+T_WATER_C = 20.0
+RUBBER_CONDUCTIVITY_W_MK = 0.23
+RUBBER_DIFFUSIVITY_M2_S = 0.23 / (1880.0 * 1200.0)
+LUBRICATED_TIMES_S = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 40.0, 80.0)
+LUBRICATED_START = datetime(2018, 3, 23, 9, 41, 12, 500000)
+
+
+def lubricated_field(t_s: float) -> np.ndarray:
+    from labfric.models.heat_buildup import temperature_rise_fixed
+
+    depth = (HEIGHT - 1 - np.arange(HEIGHT)) * PIXEL_PITCH_M
+    rise = temperature_rise_fixed(depth, t_s, LUBRICATED_Q0_W_M3, LUBRICATED_A_1_M, RUBBER_CONDUCTIVITY_W_MK,
+                                  RUBBER_DIFFUSIVITY_M2_S)
+    return T_WATER_C + np.repeat(rise[:, None], WIDTH, axis=1)
+
+
+def write_lubricated(out: Path, rng: np.random.Generator) -> list[Path]:
+    folder = Path(out) / "ir_camera_lubricated"
+    folder.mkdir(parents=True, exist_ok=True)
+    written = []
+    for k, t in enumerate(LUBRICATED_TIMES_S):
+        frame = lubricated_field(t) + rng.normal(0.0, NETD_K, (HEIGHT, WIDTH))
+        lines = _header(LUBRICATED_START + timedelta(seconds=t), "°C", with_ms=True, pitch=True) + _values(frame, "\t", False)
+        path = folder / f"wet_{k + 1:04d}.asc"
+        path.write_bytes(("\r\n".join(lines) + "\r\n").encode("latin-1"))
+        written.append(path)
     return written

@@ -343,4 +343,188 @@ def write(out: Path, rng: np.random.Generator) -> list[Path]:
     """Write the three sample files into ``out`` from one noisy run drawn from ``rng``."""
     out = Path(out)
     run = simulate_run(rng)
-    return [writer(out / name, run) for name, writer in FILES.items()]
+    written = [writer(out / name, run) for name, writer in FILES.items()]
+    # drawn after the run above, so adding these left the older files byte for byte as they were
+    return written + write_prediction_runs(out, rng)
+
+
+# --- the prediction runs: the sample compound on two substrates in four conditions ---------------
+#
+# Truth (issue 12; what the prediction tests compare with). The runs of H-CB40 at 0.26 MPa and
+# 20 degC on the multi-indenter and on fine granite, each dry, in water, in water + 5 % soap and in
+# soap, follow the hybrid model of thesis sections 4.5-4.7:
+#
+#     mu(v) = mu_hys(v) * h_c + alpha_c(v) * mu_adh(v),  mu_adh = tau_s(v) A_c(v) / sigma0,
+#     tau_s(v) = TAU_S0_PA (1 + MODULUS_STEP / (1 + V_C_M_S / v)^N_EXPONENT)       (Eqs. 40, 110)
+#
+# * mu_hys(v) and A_c/A0 (v): what labfric's hysteresis steps of sample_data/scene.toml compute
+#   (``hysteresis`` for the multi-indenter, ``hysteresis_granite`` for the granite profile) at the
+#   scene's speeds, ``HYSTERESIS_TRUTH``, linear in log10 v in between. They were read from
+#   ``labfric run sample_data/scene.toml --only hysteresis hysteresis_granite --json`` (labfric
+#   0.x, hysteresis v3, spectral method); the test suite checks that the scene still computes
+#   them (tests/test_friction_prediction.py), so the comparison tests the whole chain;
+# * MODULUS_STEP = 1 / g_inf of the scene's Prony series (the ``prony`` step);
+# * alpha_c: 1 dry; water ALPHA_WATER_MAX (1 - exp(-ALPHA_WATER_SPEED_M_S / v)) (0.35 at low speed,
+#   falling at high speed, the thesis' 0.10-0.35); 0 in water + soap and in soap (pure hysteresis);
+# * h_c: 1, except soap: SOAP_HYSTERESIS_FACTOR (soap masks the finest scales, physics.md section 5),
+#   a deviation from the hybrid model that the prediction is expected to show as its soap error;
+# * every stroke's mu scatters by STROKE_SCATTER_REL (normal, relative, per stroke) on top of the
+#   per-sample noise of the run above (1 % + sensor noise + a ripple at the substrate wavelength);
+# * preconditioning: PRECONDITION_CYCLES forward/backward cycles at PRECONDITION_SPEED_M_S before
+#   the speed programme, the first one PRECONDITION_EXCESS higher, each next one
+#   PRECONDITION_DECAY of the previous excess (the virgin Mullins softening); they are in the
+#   file like in a real export, so friction_curve counts them in its 10 mm/s group (+1.1 % there
+#   at most, below the measured scatter);
+# * speed programme PREDICTION_SPEEDS_M_S, one forward and one backward stroke each of
+#   PREDICTION_STROKE_M, sampled at 100 samples per stroke (the rate switches with the speed), each
+#   stroke starting with the stick phase and static peak of the run above, rests of
+#   PREDICTION_REST_SAMPLES samples between strokes.
+#
+# Files ``tribometer_<substrate>_<condition>.csv`` (condition with '+' as '_'): English CSV, comma
+# separated, decimal point, a few 'key,value' lines, then names and units rows.
+
+PREDICTION_SUBSTRATES = ("multi_indenter", "granite")
+PREDICTION_CONDITIONS = ("dry", "water", "water+soap", "soap")
+HYSTERESIS_TRUTH = {
+    "multi_indenter": {"speeds_m_s": (1e-4, 1e-3, 1e-2, 1e-1),
+                       "mu_hys": (0.028808140424122056, 0.03365215287086584, 0.04942217882541821, 0.08885086524737378),
+                       "contact_area_fraction": (0.11340027036279601, 0.10806656535657914, 0.10117689094063638,
+                                                 0.08772032299115096)},
+    "granite": {"speeds_m_s": (1e-4, 1e-3, 1e-2, 1e-1),
+                "mu_hys": (0.026684621903145224, 0.03236056529448959, 0.05519403303744858, 0.11329045264868036),
+                "contact_area_fraction": (0.17273027936433236, 0.15513788451692043, 0.1316429186078628,
+                                          0.09383394876773572)},
+}
+PRONY_G_INF = 0.010580836625933975
+MODULUS_STEP = 1.0 / PRONY_G_INF
+TAU_S0_PA = 0.035e6
+V_C_M_S = 1e-3
+N_EXPONENT = 0.5
+ALPHA_WATER_MAX = 0.35
+ALPHA_WATER_SPEED_M_S = 0.02
+SOAP_HYSTERESIS_FACTOR = 0.95
+STROKE_SCATTER_REL = 0.015
+PRECONDITION_CYCLES = 6
+PRECONDITION_SPEED_M_S = 0.01
+PRECONDITION_EXCESS = 0.06
+PRECONDITION_DECAY = 0.3
+PREDICTION_SPEEDS_M_S = (1e-4, 3.16e-4, 1e-3, 3.16e-3, 1e-2, 3.16e-2, 1e-1)
+PREDICTION_STROKE_M = 0.01
+PREDICTION_SAMPLES_PER_STROKE = 100
+PREDICTION_REST_SAMPLES = 8
+
+
+def _log_interp(v, speeds, values):
+    return np.interp(np.log10(np.asarray(v, float)), np.log10(speeds), values)
+
+
+def mu_hys_truth(substrate: str, v):
+    t = HYSTERESIS_TRUTH[substrate]
+    return _log_interp(v, t["speeds_m_s"], t["mu_hys"])
+
+
+def contact_area_truth(substrate: str, v):
+    t = HYSTERESIS_TRUTH[substrate]
+    return _log_interp(v, t["speeds_m_s"], t["contact_area_fraction"])
+
+
+def mu_adh_truth(substrate: str, v):
+    v = np.asarray(v, float)
+    tau = TAU_S0_PA * (1.0 + MODULUS_STEP * (1.0 + V_C_M_S / v) ** -N_EXPONENT)
+    return tau * contact_area_truth(substrate, v) / NOMINAL_PRESSURE_PA
+
+
+def alpha_truth(condition: str, v):
+    v = np.asarray(v, float)
+    if condition == "dry":
+        return np.ones(v.shape)
+    if condition == "water":
+        return ALPHA_WATER_MAX * -np.expm1(-ALPHA_WATER_SPEED_M_S / v)
+    return np.zeros(v.shape)
+
+
+def mu_condition_truth(substrate: str, condition: str, v):
+    """The truth's friction coefficient of ``substrate`` in ``condition`` at speed ``v`` (m/s)."""
+    factor = SOAP_HYSTERESIS_FACTOR if condition == "soap" else 1.0
+    return mu_hys_truth(substrate, v) * factor + alpha_truth(condition, v) * mu_adh_truth(substrate, v)
+
+
+def simulate_condition_run(substrate: str, condition: str, rng: np.random.Generator) -> dict[str, np.ndarray]:
+    """One run of the prediction set: preconditioning, then the speed programme (see above)."""
+    cols: dict[str, list] = {k: [] for k in ("time_s", "position_m", "velocity_m_s", "true_friction_force_N")}
+    t_now, x_now, force_at_stop, t_stop = 0.0, 0.0, 0.0, 0.0
+    strokes = [(PRECONDITION_SPEED_M_S, 1.0 + PRECONDITION_EXCESS * PRECONDITION_DECAY ** k)
+               for k in range(PRECONDITION_CYCLES) for _ in (0, 1)]
+    strokes += [(v, 1.0) for v in PREDICTION_SPEEDS_M_S for _ in (0, 1)]
+    for k, (v_set, excess) in enumerate(strokes):
+        direction = 1 if k % 2 == 0 else -1
+        duration_est = PREDICTION_STROKE_M / v_set
+        rate = PREDICTION_SAMPLES_PER_STROKE / duration_est
+        t = t_now + np.arange(PREDICTION_REST_SAMPLES) / rate
+        add_f = force_at_stop * np.exp(-(t - t_stop) / RELAXATION_TIME_S)
+        for key, val in (("time_s", t), ("position_m", np.full(len(t), x_now)), ("velocity_m_s", np.zeros(len(t))),
+                         ("true_friction_force_N", add_f)):
+            cols[key].append(val)
+        t_now = t[-1] + 1.0 / rate
+        force_now = force_at_stop * np.exp(-(t_now - t_stop) / RELAXATION_TIME_S)
+        ramp = max(v_set / ACCELERATION_M_S2, MIN_RAMP_TIME_S)
+        cruise = (PREDICTION_STROKE_M - v_set * ramp) / v_set
+        duration = 2 * ramp + cruise
+        ts = np.arange(0.0, duration, 1.0 / rate)
+        acc = v_set / ramp
+        s = np.where(ts < ramp, 0.5 * acc * ts**2,
+                     np.where(ts < ramp + cruise, 0.5 * acc * ramp**2 + v_set * (ts - ramp),
+                              PREDICTION_STROKE_M - 0.5 * acc * np.clip(duration - ts, 0, None) ** 2))
+        v = np.where(ts < ramp, acc * ts, np.where(ts < ramp + cruise, v_set, acc * (duration - ts)))
+        mu = float(mu_condition_truth(substrate, condition, v_set)) * excess * (1.0 + STROKE_SCATTER_REL * rng.standard_normal())
+        f_static = (1.0 + STATIC_OVERSHOOT) * mu * NORMAL_FORCE_N
+        s_slip = max(f_static - direction * force_now, 0.0) / STICK_STIFFNESS_N_M
+        stick = force_now + direction * STICK_STIFFNESS_N_M * s
+        slip = direction * mu * NORMAL_FORCE_N * (1.0 + STATIC_OVERSHOOT * np.exp(-np.clip(s - s_slip, 0, None) / SLIP_DECAY_LENGTH_M))
+        f = np.where(s < s_slip, stick, slip)
+        for key, val in (("time_s", t_now + ts), ("position_m", x_now + direction * s), ("velocity_m_s", direction * v),
+                         ("true_friction_force_N", f)):
+            cols[key].append(val)
+        t_stop = t_now + duration
+        force_at_stop = f[-1]
+        t_now = t_now + len(ts) / rate
+        x_now = x_now + direction * PREDICTION_STROKE_M
+    run = {k: np.concatenate(v) for k, v in cols.items()}
+    n = len(run["time_s"])
+    true_f = run["true_friction_force_N"]
+    ripple = RIPPLE_REL * np.abs(true_f) * np.sin(2 * np.pi * np.abs(run["position_m"]) / RIPPLE_WAVELENGTH_M)
+    noise_f, noise_fs, noise_n, noise_x, noise_v, noise_T = rng.standard_normal((6, n))
+    run["friction_force_N"] = (true_f * (1 + FRICTION_NOISE_REL * noise_f) + ripple + FRICTION_OFFSET_N
+                               + FRICTION_SENSOR_NOISE_N * noise_fs)
+    run["normal_force_N"] = NORMAL_FORCE_N + NORMAL_FORCE_NOISE_N * noise_n
+    v = run["velocity_m_s"]
+    run["measured_velocity_m_s"] = v + (VELOCITY_NOISE_REL * np.abs(v) + VELOCITY_NOISE_M_S) * noise_v
+    run["position_m"] = run["position_m"] + POSITION_NOISE_M * noise_x
+    run["temperature_C"] = TEMPERATURE_C + TEMPERATURE_NOISE_K * noise_T
+    return run
+
+
+def prediction_file_name(substrate: str, condition: str) -> str:
+    return f"tribometer_{substrate}_{condition.replace('+', '_')}.csv"
+
+
+def write_condition_run(path: Path, substrate: str, condition: str, run: dict[str, np.ndarray]) -> Path:
+    lines = ["# DIK linear friction tester, prediction set (labfric sample data)",
+             f"sample,{COMPOUND} (block 15.2 x 15.2 mm)", f"substrate,{substrate.replace('_', '-')}",
+             f"lubricant,{condition}", f"nominal pressure,{NOMINAL_PRESSURE_PA:.0f} Pa", "",
+             "time,position,velocity,normal force,friction force,temperature", "s,mm,mm/s,N,N,°C"]
+    cols = [_fmt(run["time_s"], 4, False), _fmt(run["position_m"] * 1e3, 5, False),
+            _fmt(run["measured_velocity_m_s"] * 1e3, 5, False), _fmt(run["normal_force_N"], 3, False),
+            _fmt(run["friction_force_N"], 3, False), _fmt(run["temperature_C"], 2, False)]
+    lines += [",".join(c[i] for c in cols) for i in range(len(run["time_s"]))]
+    path.write_bytes(("\n".join(lines) + "\n").encode("utf-8"))
+    return path
+
+
+def write_prediction_runs(out: Path, rng: np.random.Generator) -> list[Path]:
+    written = []
+    for substrate in PREDICTION_SUBSTRATES:
+        for condition in PREDICTION_CONDITIONS:
+            run = simulate_condition_run(substrate, condition, rng)
+            written.append(write_condition_run(out / prediction_file_name(substrate, condition), substrate, condition, run))
+    return written
