@@ -1,0 +1,106 @@
+"""heat_buildup: Eq. 117 against an independent method-of-lines solution of Eq. 115 (scipy
+solve_ivp, second-order finite differences), the insulated case likewise, the steady state, the
+plugin's defaults (thesis Table 17) and the IR frames of the sample data."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.sparse import diags
+
+from labfric.analysis import Inputs, Result
+from labfric.errors import InputError
+from labfric.models.heat_buildup import steady_rise_K, temperature_rise_duhamel, temperature_rise_fixed
+
+Q0, A, K, KAPPA = 8.5e6, 4726.0, 0.23, 1.16e-7   # the multi-indenter's source, the thesis' k
+TIMES = [0.2, 1.0, 5.0, 20.0]
+DEPTHS = [1e-4, 3e-4, 6e-4, 1.2e-3]
+
+
+def _finite_differences(boundary: str):
+    """dT on a uniform grid to a depth where nothing arrives by t = 20 s (12 mm), BDF in time."""
+    n, depth = 4000, 12e-3
+    h = depth / n
+    if boundary == "fixed":
+        y = h * np.arange(1, n + 1)          # unknowns y_1..y_n; dT(0) = 0
+        lap = diags([1.0, -2.0, 1.0], [-1, 0, 1], shape=(n, n)).tolil()
+    else:
+        y = h * np.arange(0, n + 1)          # y_0 included, ghost node: dT_-1 = dT_1
+        lap = diags([1.0, -2.0, 1.0], [-1, 0, 1], shape=(n + 1, n + 1)).tolil()
+        lap[0, 1] = 2.0
+    lap = (lap.tocsr() * (KAPPA / h**2))
+    source = KAPPA / K * Q0 * np.exp(-A * y)
+    sol = solve_ivp(lambda t, u: lap @ u + source, (0.0, max(TIMES)), np.zeros(len(y)), method="BDF",
+                    t_eval=TIMES, jac=lap, rtol=1e-9, atol=1e-12)
+    assert sol.success
+    return y, sol.y
+
+
+def test_closed_form_matches_finite_differences_within_1_percent():
+    y, u = _finite_differences("fixed")
+    for j, t in enumerate(TIMES):
+        fd = np.interp(DEPTHS, y, u[:, j])
+        exact = temperature_rise_fixed(np.array(DEPTHS), t, Q0, A, K, KAPPA)
+        assert exact == pytest.approx(fd, rel=0.01), t
+    # and the Duhamel integral of the same case, a third route, agrees with the closed form
+    assert temperature_rise_duhamel(np.array(DEPTHS), 5.0, Q0, A, K, KAPPA, "fixed") == pytest.approx(
+        temperature_rise_fixed(np.array(DEPTHS), 5.0, Q0, A, K, KAPPA), rel=1e-8)
+
+
+def test_insulated_surface_matches_finite_differences_within_1_percent():
+    y, u = _finite_differences("insulated")
+    for j, t in enumerate(TIMES):
+        for depth in [0.0] + DEPTHS:
+            fd = float(np.interp(depth, y, u[:, j]))
+            assert float(temperature_rise_duhamel(depth, t, Q0, A, K, KAPPA, "insulated")) == pytest.approx(fd, rel=0.01)
+
+
+def test_steady_state_and_surface():
+    assert temperature_rise_fixed(0.0, 10.0, Q0, A, K, KAPPA) == 0.0
+    # the erf term decays like y / sqrt(k t): at 1e10 s it is 3e-5 of the rest
+    deep_late = temperature_rise_fixed(np.array([2e-3]), 1e10, Q0, A, K, KAPPA)[0]
+    assert deep_late == pytest.approx(Q0 / (K * A**2) * (1 - np.exp(-A * 2e-3)), rel=1e-3)
+    assert steady_rise_K(Q0, A, K) == pytest.approx(Q0 / (K * A * A))
+    with pytest.raises(InputError):
+        temperature_rise_fixed(1e-3, 1.0, Q0, -1.0, K, KAPPA)
+
+
+def _run(results, measurements=(), **params):
+    from labfric.plugins.heat_buildup import ANALYSIS
+
+    return ANALYSIS.function(Inputs(results=results, measurements=list(measurements)), ANALYSIS.resolve_parameters(params))
+
+
+def test_plugin_defaults_from_table17_and_the_hysteresis_profile():
+    hys = Result(data={"dissipation_profile": [{"speed_m_s": 0.01, "Q0_W_m3": 1e5, "a_1_m": 4000.0},
+                                                {"speed_m_s": 0.1, "Q0_W_m3": Q0, "a_1_m": A}]}, info={"step": "hysteresis"})
+    r = _run({"hysteresis": hys}, times=[1.0, 10.0])
+    d = r.data
+    assert d["conductivity_W_mK"] == 0.23 and d["diffusivity_m2_s"] == pytest.approx(0.23 / (1880 * 1200))
+    assert d["Q0_W_m3"] == Q0 and d["a_1_m"] == A
+    # the largest rise over depth at t = 10 s, by brute force on the closed form
+    y = np.linspace(0, 3e-3, 30001)
+    brute = temperature_rise_fixed(y, 10.0, Q0, A, 0.23, 0.23 / (1880 * 1200)).max()
+    at10 = next(m for m in d["max_rise_K"] if m["time_s"] == 10.0)
+    assert at10["delta_T_K"] == pytest.approx(brute, rel=1e-3)
+    with pytest.raises(InputError, match="both Q0"):
+        _run({}, Q0=1e6)
+
+
+def test_plugin_reads_the_lubricated_ir_sequence(registry, samples):
+    from labfric.samplegen import ir_camera as truth
+
+    (m,) = registry.read(samples / "ir_camera_lubricated", reader="ir_camera")
+    r = _run({}, [m], Q0=truth.LUBRICATED_Q0_W_M3, decay_length=1 / truth.LUBRICATED_A_1_M,
+             conductivity=truth.RUBBER_CONDUCTIVITY_W_MK, diffusivity=truth.RUBBER_DIFFUSIVITY_M2_S,
+             times=list(truth.LUBRICATED_TIMES_S[1:]))
+    ir = r.data["ir"]
+    last = truth.lubricated_field(truth.LUBRICATED_TIMES_S[-1]).max() - truth.T_WATER_C
+    # hottest pixel: the truth's row maximum plus the largest of 768 noise draws (about 3 NETD)
+    assert ir["max_rise_K"][-1]["delta_T_K"] == pytest.approx(last, abs=5 * truth.NETD_K)
+    # lubricated: no leading/trailing difference (the field is the same along the block)
+    assert abs(ir["leading_edge_K"] - ir["trailing_edge_K"]) < 4 * truth.NETD_K
+    # the prediction on the pixel rows is the truth the frames were made from
+    pred = {m_["time_s"]: m_["delta_T_K"] for m_ in r.data["max_rise_K"]}
+    assert pred[80.0] >= last - 1e-9
