@@ -24,7 +24,7 @@ its per-speed ``summary``, or a CSV with ``speed_m_s``, ``mu`` [, ``mu_std``]).
 Output (CLI contract "Prediction"): ``tau_s0_Pa``, ``v_c_m_s``, ``n``, ``modulus_step``, ``ci95``,
 ``fitted``, ``undetermined``, ``curve`` [{``speed_m_s``, ``tau_s_Pa``, ``contact_area_fraction``,
 ``mu_adh``, ``mu_hys``, ``mu_predicted``, ``mu_measured``, ``mu_measured_std``}], plus ``grid``
-(the same model on 41 log-spaced speeds over the hysteresis' range, with ``mu_adh_std`` from the
+(the same model on 41 log-spaced speeds over the hysteresis' range and its own speeds, with ``mu_adh_std`` from the
 fit's covariance, for the wet and prediction steps), ``pressure_Pa``, ``condition``,
 ``speed_reduction`` and ``covariance`` (of ln tau_s0, ln v_c, n).
 """
@@ -204,7 +204,9 @@ def adhesion(inputs: Inputs, params: dict) -> Result:
         reduction = {"log10_factor": 0.0, "source": "no measurement"}
     warnings += [n for n in fit.notes if "not determined" in n or "do not determine" in n]
 
-    vg = np.logspace(math.log10(hys["speeds"].min()), math.log10(hys["speeds"].max()), GRID_POINTS)
+    # the solver's own speeds are nodes, so interpolating the grid is interpolating the solver
+    vg = np.union1d(np.logspace(math.log10(hys["speeds"].min()), math.log10(hys["speeds"].max()), GRID_POINTS),
+                    hys["speeds"])
     ag = interpolate_log_speed(vg, hys["speeds"], hys["area"])
     mg = interpolate_log_speed(vg, hys["speeds"], hys["mu_hys"])
     eg = interpolate_log_speed(vg, hys["speeds"], hys["error"])
