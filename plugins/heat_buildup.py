@@ -13,7 +13,7 @@ properties do not change with temperature (the thesis' simplification).
 
 Output (CLI contract): ``max_rise_K`` [{``time_s``, ``delta_T_K``, ``depth_m``}] (the largest rise
 over depth at each time, found on a fine depth grid), ``profiles`` [{``time_s``, ``depth_m``,
-``delta_T_K``}] at the chosen ``times`` and ``depths``, ``steady_rise_K`` (Q0/(K a^2), fixed case),
+``delta_T_K``}] at the chosen ``time``s and ``depths``, ``steady_rise_K`` (Q0/(K a^2), fixed case),
 ``Q0_W_m3``, ``a_1_m``, ``surface_temperature_C``; with IR frames (``thermal.frames``) ``ir``
 {``max_rise_K`` [{``time_s``, ``delta_T_K``}] (hottest pixel minus the first frame's median),
 ``leading_edge_K``, ``trailing_edge_K`` (the rise of the interface row's first and last
@@ -98,7 +98,7 @@ def heat_buildup(inputs: Inputs, params: dict) -> Result:
     K, k, thermal_source = _thermal(params)
     src = _source(inputs, params, warnings)
     boundary = params["boundary"]
-    times = params.get("times") or DEFAULT_TIMES_S
+    times = params.get("time") or DEFAULT_TIMES_S
     if any(not (x > 0) for x in times):
         raise InputError("heat_buildup: times must be > 0 s")
     a = src["a_1_m"]
@@ -196,7 +196,7 @@ ANALYSIS = Analysis(
         Parameter("speed", 0.1, "m/s", "sliding speed whose dissipation profile is used"),
         Parameter("conductivity", None, "W/(m K)", "thermal conductivity K (default Table 17)"),
         Parameter("diffusivity", None, "m^2/s", "thermal diffusivity k (default Table 17: K/(rho c))"),
-        Parameter("times", None, "s", "times of the profiles, comma separated", type="floats"),
+        Parameter("time", None, "s", "times of the profiles and the largest rise, comma separated", type="floats"),
         Parameter("depths", None, "m", "depths of the profiles, comma separated (default 0..4/a)", type="floats"),
         Parameter("surface_temperature", None, "degC", "lubricant / surface temperature",
                   scene="conditions.temperature_C"),

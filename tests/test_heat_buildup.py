@@ -75,7 +75,7 @@ def _run(results, measurements=(), **params):
 def test_plugin_defaults_from_table17_and_the_hysteresis_profile():
     hys = Result(data={"dissipation_profile": [{"speed_m_s": 0.01, "Q0_W_m3": 1e5, "a_1_m": 4000.0},
                                                 {"speed_m_s": 0.1, "Q0_W_m3": Q0, "a_1_m": A}]}, info={"step": "hysteresis"})
-    r = _run({"hysteresis": hys}, times=[1.0, 10.0])
+    r = _run({"hysteresis": hys}, time=[1.0, 10.0])
     d = r.data
     assert d["conductivity_W_mK"] == 0.23 and d["diffusivity_m2_s"] == pytest.approx(0.23 / (1880 * 1200))
     assert d["Q0_W_m3"] == Q0 and d["a_1_m"] == A
@@ -94,7 +94,7 @@ def test_plugin_reads_the_lubricated_ir_sequence(registry, samples):
     (m,) = registry.read(samples / "ir_camera_lubricated", reader="ir_camera")
     r = _run({}, [m], Q0=truth.LUBRICATED_Q0_W_M3, decay_length=1 / truth.LUBRICATED_A_1_M,
              conductivity=truth.RUBBER_CONDUCTIVITY_W_MK, diffusivity=truth.RUBBER_DIFFUSIVITY_M2_S,
-             times=list(truth.LUBRICATED_TIMES_S[1:]))
+             time=list(truth.LUBRICATED_TIMES_S[1:]))
     ir = r.data["ir"]
     last = truth.lubricated_field(truth.LUBRICATED_TIMES_S[-1]).max() - truth.T_WATER_C
     # hottest pixel: the truth's row maximum plus the largest of 768 noise draws (about 3 NETD)
