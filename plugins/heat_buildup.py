@@ -15,7 +15,8 @@ Output (CLI contract): ``max_rise_K`` [{``time_s``, ``delta_T_K``, ``depth_m``}]
 over depth at each time, found on a fine depth grid), ``profiles`` [{``time_s``, ``depth_m``,
 ``delta_T_K``}] at the chosen ``time``s and ``depths``, ``steady_rise_K`` (Q0/(K a^2), fixed case),
 ``Q0_W_m3``, ``a_1_m``, ``surface_temperature_C``; with IR frames (``thermal.frames``) ``ir``
-{``max_rise_K`` [{``time_s``, ``delta_T_K``}] (hottest pixel minus the first frame's median),
+{``max_rise_K`` [{``time_s``, ``delta_T_K``, ``row_median_K``}] (hottest pixel, and the hottest
+row's median along the block, minus the first frame's median),
 ``leading_edge_K``, ``trailing_edge_K`` (the rise of the interface row's first and last
 ``edge_pixels`` columns in the last frame; ``trailing_edge`` says which side trails)}.
 """
@@ -88,7 +89,10 @@ def _ir(measurements: list, params: dict) -> dict | None:
     row = stack[-1, -1, :] if params["interface_row"] == "bottom" else stack[-1, 0, :]
     left, right = float(np.nanmean(row[:k])) - base, float(np.nanmean(row[-k:])) - base
     trailing, leading = (left, right) if params["trailing_edge"] == "left" else (right, left)
-    return {"max_rise_K": [{"time_s": float(a), "delta_T_K": float(np.nanmax(f) - base)} for a, f in zip(t, stack)],
+    # the hottest pixel carries the largest of all pixels' noise (about +3 NETD on 768 pixels);
+    # the hottest row's median along the block does not (it smooths a dry edge peak, though)
+    return {"max_rise_K": [{"time_s": float(a), "delta_T_K": float(np.nanmax(f) - base),
+                            "row_median_K": float(np.nanmax(np.nanmedian(f, axis=1)) - base)} for a, f in zip(t, stack)],
             "leading_edge_K": leading, "trailing_edge_K": trailing, "baseline_C": base,
             "measurement": m.label, "n_frames": int(stack.shape[0])}
 
@@ -148,6 +152,8 @@ def plot(result: Result) -> dict:
     if d.get("ir"):
         ir = pd.DataFrame(d["ir"]["max_rise_K"])
         ax.plot(ir["time_s"], ir["delta_T_K"], "s", color="C3", ms=4, label="IR camera: hottest pixel")
+        ax.plot(ir["time_s"], ir["row_median_K"], "o", color="C1", ms=4, mfc="none",
+                label="IR camera: hottest row (median along it)")
     ax.set_xscale("log")
     ax.set_xlabel("time (s)")
     ax.set_ylabel("temperature rise ΔT (K)")

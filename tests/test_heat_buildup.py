@@ -99,8 +99,25 @@ def test_plugin_reads_the_lubricated_ir_sequence(registry, samples):
     last = truth.lubricated_field(truth.LUBRICATED_TIMES_S[-1]).max() - truth.T_WATER_C
     # hottest pixel: the truth's row maximum plus the largest of 768 noise draws (about 3 NETD)
     assert ir["max_rise_K"][-1]["delta_T_K"] == pytest.approx(last, abs=5 * truth.NETD_K)
+    # the hottest row's median has no noise maximum in it: the truth within a NETD
+    assert ir["max_rise_K"][-1]["row_median_K"] == pytest.approx(last, abs=truth.NETD_K)
     # lubricated: no leading/trailing difference (the field is the same along the block)
     assert abs(ir["leading_edge_K"] - ir["trailing_edge_K"]) < 4 * truth.NETD_K
     # the prediction on the pixel rows is the truth the frames were made from
     pred = {m_["time_s"]: m_["delta_T_K"] for m_ in r.data["max_rise_K"]}
     assert pred[80.0] >= last - 1e-9
+
+
+def test_plugin_leading_and_trailing_edge_of_the_dry_sequence(registry, samples):
+    from labfric.samplegen import ir_camera as truth
+
+    (m,) = registry.read(samples / "ir_camera_sequence", reader="ir_camera")
+    r = _run({}, [m], Q0=1e6, decay_length=1e-3)
+    ir = r.data["ir"]
+    field = truth.true_field(truth.FRAME_TIMES_S[-1]) - truth.T_AIR_C
+    # the trailing edge is the image's left column, the interface its bottom row (the generator's truth)
+    assert ir["trailing_edge_K"] == pytest.approx(field[-1, :2].mean(), abs=3 * truth.NETD_K)
+    assert ir["leading_edge_K"] == pytest.approx(field[-1, -2:].mean(), abs=3 * truth.NETD_K)
+    assert ir["trailing_edge_K"] > ir["leading_edge_K"] + 1.0
+    rises = [p["delta_T_K"] for p in ir["max_rise_K"]]
+    assert rises[-1] == pytest.approx(truth.max_temperature_rise_K(truth.FRAME_TIMES_S[-1]), abs=5 * truth.NETD_K)
