@@ -16,7 +16,9 @@ its per-speed ``summary``, or a CSV with ``speed_m_s``, ``mu`` [, ``mu_std``]).
    ``[conditions.<name>]`` table of the run's condition may give its own ``pressure_Pa``); with
    ``nominal_area`` (m^2) the measurement's own, normal force / area. It must match the hysteresis
    result's pressure within ``pressure_tolerance``: A_c and mu_hys depend on it.
-4. E_inf/E_0 (``modulus_step``): the parameter, else 1 / g_inf of the ``prony`` result.
+4. E_inf/E_0 (``modulus_step``): the parameter, else 1 / g_inf of the ``prony`` result, else the
+   span max/min of the ``mastering`` master curve's storage modulus (a lower bound of the step
+   unless the curve reaches both the rubbery and the glassy plateau).
 5. tau_s0, v_c, n: each given is held, each absent fitted to y = mu_dry - mu_hys, weighted by the
    measured scatter of each speed (``mu_std``; relative weights without it), with 95 % intervals
    (None bounds where the data do not determine a parameter; see the models module).
@@ -135,7 +137,16 @@ def modulus_step_of(inputs: Inputs, params: dict) -> tuple[float, str]:
         g_inf = float(p.data["g_inf"])
         if g_inf > 0:
             return 1.0 / g_inf, "prony result (1 / g_inf)"
-    raise InputError("adhesion needs E_inf/E_0: give modulus_step or a prony result with g_inf > 0")
+    m = inputs.results.get("mastering")
+    curve = (m.data.get("master_curve_smooth") or m.data.get("master_curve")) if m is not None else None
+    if curve:
+        storage = np.array([row["storage_modulus_Pa"] for row in curve if row.get("storage_modulus_Pa")], float)
+        storage = storage[storage > 0]
+        if len(storage) >= 2:
+            # the measured span of G': the true step only if the curve reaches both plateaus
+            return float(storage.max() / storage.min()), ("mastering result (max / min storage modulus of the "
+                                                          "master curve: a lower bound unless both plateaus are measured)")
+    raise InputError("adhesion needs E_inf/E_0: give modulus_step, a prony result with g_inf > 0 or a mastering result")
 
 
 def fit_from_data(d: dict) -> AdhesionFit:

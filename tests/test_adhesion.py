@@ -170,3 +170,12 @@ def test_cli_bad_pressure_exits_2_and_writes_nothing(cli, tmp_path):
     assert res.code == 2
     assert "5.7e+05 Pa" in res.err and len(res.err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def test_plugin_takes_the_modulus_step_from_a_master_curve():
+    hys = _hysteresis()
+    curve = [{"frequency_Hz": f, "storage_modulus_Pa": g} for f, g in ((1e-3, 2e6), (1.0, 2e7), (1e3, 1.8e8))]
+    r = _run({"hysteresis": hys, "friction_curve": _friction(hys, speeds=np.logspace(-4, -1, 7)),
+              "mastering": Result(data={"master_curve": curve})})
+    assert r.data["modulus_step"] == pytest.approx(90.0)
+    assert "lower bound" in r.data["modulus_step_source"]
