@@ -91,10 +91,11 @@ def _scene_without_prediction(scene: Path, folder: Path) -> Path:
     base = scene.parent
 
     def absolute(match):
-        return f'file = "{(base / match.group(1)).as_posix()}"'
+        return f'{match.group(1)}file = "{(base / match.group(2)).as_posix()}"'
 
     out = folder / "scene_without_prediction.toml"
-    out.write_text(re.sub(r'file = "([^"]+)"', absolute, head), encoding="utf-8")
+    # only the inputs' own `file` keys (not e.g. `profile = "..."`)
+    out.write_text(re.sub(r'(?m)^(\s*)file = "([^"]+)"', absolute, head), encoding="utf-8")
     return out
 
 
@@ -117,6 +118,8 @@ def _demo() -> Table:
             t0 = time.perf_counter()
             outcome = run_scene(reg, path, out=str(out), progress=False)
             times[label] = time.perf_counter() - t0
+            if outcome.failed:
+                table.notes.append(f"{label}: failed steps {', '.join(outcome.failed)}")
             table.add(label, len(outcome.executed), len(outcome.failed), times[label])
     table.add("ratio", "", "", times["with prediction"] / times["without prediction"])
     return table
