@@ -122,6 +122,7 @@ class ReadStep:
     options: dict[str, str]
     key: str = ""
     error: str | None = None  # the file is missing or no reader recognises it
+    condition: str | None = None  # the scene input's lubricant, stamped on its measurements
 
 
 @dataclass
@@ -242,6 +243,9 @@ def plan_scene(reg, scene, only: list[str] | None = None) -> Plan:
             p = provider(step, r, required=False)
             if p is not None:
                 ups[r] = p
+        for r in analysis.collects:
+            for n in [n for n, a in analyses.items() if a.provides == r and n != name]:
+                ups[f"{r}@{n}"] = n
         for p in ups.values():
             visit(p)
         upstream[name] = ups
@@ -273,12 +277,13 @@ def plan_scene(reg, scene, only: list[str] | None = None) -> Plan:
             return rs
         kinds_cache[input_id] = tuple(reader.kinds)
         rs = ReadStep(name=f"read:{input_id}", input_id=input_id, path=inp.file, reader=reader.name,
-                      reader_version=str(reader.version), options=dict(inp.options))
+                      reader_version=str(reader.version), options=dict(inp.options), condition=inp.condition)
         try:
             deps = [sha256_path(d) for d in reader.dependencies(inp.file, **inp.options) if Path(d).exists()]
         except Exception:  # a reader's dependency lookup must not stop the plan
             deps = []
-        rs.key = make_key("read", sha256_path(inp.file), rs.reader, rs.reader_version, rs.options, deps)
+        labels = [{"condition": inp.condition}] if inp.condition else []  # unlabelled keys stay as they were
+        rs.key = make_key("read", sha256_path(inp.file), rs.reader, rs.reader_version, rs.options, deps, *labels)
         reads[input_id] = rs
         return rs
 
@@ -467,7 +472,7 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
                 except Exception as exc:  # a worker process died (killed, out of memory) or was lost
                     answer = Answer(False, error=f"the worker computing it was lost: {type(exc).__name__}: {exc}")
                 for n, (i, s) in enumerate(waiters):
-                    _finish_step(store, s, runs[i][2], answer, store_it=n == 0)
+                    _finish_step(store, s, runs[i][1], runs[i][2], answer, store_it=n == 0)
                     done.add((i, s.name))
                     bar.advance()
     finally:
@@ -489,6 +494,20 @@ def _in_plan_order(plan: Plan, outcome: Outcome) -> None:
     outcome.measurements = dict(sorted(outcome.measurements.items(), key=lambda kv: reads.get(kv[0], len(reads))))
 
 
+def _label(measurements: list, condition: str | None) -> None:
+    if condition:
+        for m in measurements:
+            m.metadata["condition"] = condition
+
+
+def _step_context(s: AnalysisStep, scene) -> dict:
+    """Who the result is (step, upstream steps) and its inputs' condition: set on fresh and cached
+    results alike, so a renamed step or a reused result never carries stale names."""
+    conditions = sorted({i.condition for i in scene.inputs if f"read:{i.id}" in s.reads and i.condition})
+    return {"step": s.name, "upstream": dict(s.upstream),
+            "condition": conditions[0] if len(conditions) == 1 else (conditions or None)}
+
+
 def _begin_step(store, s, scene, outcome: Outcome, spec):
     """Record a step that needs no computation (failed read, blocked, stored) and return None, or
     return the ``Job`` that computes it."""
@@ -501,18 +520,22 @@ def _begin_step(store, s, scene, outcome: Outcome, spec):
             return None
         cached = store.get_measurements(s.key)
         if cached is not None:
+            _label(cached, s.condition)
             outcome.measurements[s.input_id] = cached
             outcome.cached_reads.append(s.name)
             outcome.status[s.name] = "cached"
             return None
         return Job(kind="read", name=s.name, plugins=spec, reader=s.reader, path=str(s.path), options=s.options)
-    blocked = [d for d in _deps(s) if d in outcome.failed or outcome.status.get(d) == "skipped"]
+    # a collected result ('<result>@<step>') that failed is only missing, it blocks nothing
+    blocked = [d for d in s.reads + [st for r, st in s.upstream.items() if "@" not in r]
+               if d in outcome.failed or outcome.status.get(d) == "skipped"]
     if blocked:
         outcome.failed[s.name] = f"skipped: needs {', '.join(blocked)}, which failed"
         outcome.status[s.name] = "skipped"
         return None
     cached = store.get_result(s.key)
     if cached is not None:
+        cached.info.update(_step_context(s, scene))
         outcome.results[s.name] = cached
         outcome.cached.append(s.name)
         outcome.status[s.name] = "cached"
@@ -524,7 +547,7 @@ def _begin_step(store, s, scene, outcome: Outcome, spec):
             f"measurement(s) of {', '.join(s.analysis.inputs)}, got {len(measurements)}", scene.path))
         outcome.status[s.name] = "failed"
         return None
-    results = {r: outcome.results[st] for r, st in s.upstream.items()}
+    results = {r: outcome.results[st] for r, st in s.upstream.items() if st in outcome.results}
     return Job(kind="analysis", name=s.name, plugins=spec, analysis=s.analysis.name, params=s.params,
                measurements=measurements, results=results, scene=scene.context)
 
@@ -534,13 +557,14 @@ def _step_measurements(s: AnalysisStep, outcome: Outcome) -> list:
             if s.analysis.accepts(m.kind)]
 
 
-def _finish_step(store, s, outcome: Outcome, answer, store_it: bool = True) -> None:
+def _finish_step(store, s, scene, outcome: Outcome, answer, store_it: bool = True) -> None:
     """Record a computed step (storing it once, for the first plan that asked for it)."""
     if not answer.ok:
         outcome.failed[s.name] = answer.error
         outcome.status[s.name] = "failed"
         return
     if isinstance(s, ReadStep):
+        _label(answer.value, s.condition)
         if store_it:
             store.put_measurements(s.key, s.name, s.reader, s.reader_version, answer.value)
         outcome.measurements[s.input_id] = answer.value
@@ -550,7 +574,7 @@ def _finish_step(store, s, outcome: Outcome, answer, store_it: bool = True) -> N
     result = answer.value
     if store_it:
         result.info = _info(s.analysis, s.params, _step_measurements(s, outcome), answer.seconds)
-        result.info["step"] = s.name
+        result.info.update(_step_context(s, scene))
         store.put_result(s.key, s.name, s.analysis.name, s.analysis.version, result)
     outcome.results[s.name] = result
     # another variant's identical step (same key) reuses the stored result, as a later run would
