@@ -36,7 +36,7 @@ from labfric.errors import InputError
 from labfric.models.adhesion import interpolate_log_speed
 from labfric.models.wet_grip import MODEL_NAME, MODEL_SOURCE, measured_alpha, predicted_alpha
 
-from labfric.plugins.adhesion import condition_table, measured_friction
+from labfric.models.friction_data import condition_table, measured_friction
 
 
 def _dry_grid(inputs: Inputs) -> tuple[pd.DataFrame, dict]:
