@@ -141,6 +141,9 @@ class Analysis:
     ``uses``: results it takes when the scene has them (optional).
     ``provides``: the name of the result (defaults to the analysis name).
     ``version``: change it when the numbers would change; it is part of the cache key.
+    ``headline``: its key results (``labfric.headline.Headline``, or a plain path such as
+    'wlf.C1'), shown first by the report's summary, ``labfric analyze`` and the workbook's
+    summary sheet; empty = its top-level scalar numbers.
     """
 
     name: str
@@ -157,6 +160,7 @@ class Analysis:
     report: Callable[[Result], ReportSection | list[ReportSection] | None] | None = None
     #: scene tables the function reads directly (e.g. ('material',)): part of the cache key
     scene_keys: tuple[str, ...] = ()
+    headline: tuple[Any, ...] = ()
 
     def __post_init__(self):
         if not self.provides:

@@ -1,5 +1,6 @@
 """The core's own hook implementations, loaded first like any plugin: the report sections of
-analysis results (from ``Analysis.report``) and the default view of each input file."""
+analysis results (from ``Analysis.report``), their summary lines (from ``Analysis.headline``)
+and the default view of each input file."""
 
 from __future__ import annotations
 
@@ -18,3 +19,10 @@ def report_input_section(input_id, measurements):
     from labfric.figures import input_section
 
     return input_section(input_id, measurements)
+
+
+@hookimpl(trylast=True)
+def report_summary(step, analysis, result):
+    from labfric.headline import headline_rows
+
+    return headline_rows(analysis, result)

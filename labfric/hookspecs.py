@@ -39,3 +39,13 @@ def report_input_section(input_id: str, measurements: list) -> object:
     The first non-None answer wins, so a plugin can replace the built-in view for its kinds
     (mark it ``@hookimpl(tryfirst=True)``); the built-in one plots the kind's canonical columns
     and lists the metadata."""
+
+
+@hookspec(firstresult=True)
+def report_summary(step: str, analysis, result) -> object:
+    """Return the summary lines of the result of the scene step ``step``: a list of
+    ``labfric.headline.HeadlineRow`` (label, unit, points of value and uncertainty). The report's
+    summary table, ``labfric analyze``'s text output and the workbook's ``summary`` sheet show
+    them. The first non-None answer wins; the built-in one reads the analysis' declared
+    ``headline`` fields (or, when it declares none, its top-level scalar numbers), so a plugin
+    needs this hook only to compute a line that is not a field of its result."""

@@ -40,6 +40,7 @@ from labfric import hookimpl
 from labfric.models import liquids as liquid_db
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result, lookup
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models.surface_physics import effective_modulus, hamrock_dowson_soft_min_film
 
 FILM_FORMULA = ("Hamrock & Dowson (1978), soft EHL (isoviscous-elastic) point contact: "
@@ -263,6 +264,7 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("points[].dewetting_speed_m_s", "dewetting speed", over="liquid,speed_m_s"),),
 )
 
 

@@ -49,6 +49,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError, UsageError
+from labfric.headline import Headline
 
 KIND = "friction.run"
 
@@ -356,6 +357,8 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("summary[].mu", "measured µ", "", error="summary[].mu_std", over="speed_m_s"),
+              Headline("normal_force_N", "normal force")),
 )
 
 

@@ -14,6 +14,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 
 
 def peak(x: np.ndarray, y: np.ndarray, window: int) -> tuple[float, float, bool]:
@@ -113,6 +114,8 @@ ANALYSIS = Analysis(
     parameters=(Parameter("window", 3, "", "points on each side of the maximum in the parabola fit", type="int"),),
     plot=plot,
     report=report,
+    headline=(Headline("tg_tan_delta_C", "Tg (tan δ peak)"), Headline("tg_loss_modulus_C", "Tg (G'' peak)"),
+              Headline("tan_delta_max", "tan δ at its peak")),
 )
 
 

@@ -27,6 +27,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models import hyperelastic as hm
 
 #: relative 95 % half-width above which a parameter counts as poorly determined
@@ -316,6 +317,9 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=tuple(Headline(f"{c}_Pa", f"Yeoh {c}" if c != "C01" else c, "MPa", 1e-6, f"confidence_95_Pa.{c}")
+                   for c in ("C10", "C20", "C30", "C01"))
+    + (Headline("initial_shear_modulus_Pa", "initial shear modulus", "MPa", 1e-6),),
 )
 
 

@@ -50,6 +50,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 
 DEFAULT_WAVELENGTH_M = 2e-3
 PERIOD_TOLERANCE = 0.05
@@ -991,6 +992,9 @@ RELAXATION = Analysis(
     ),
     plot=plot_relaxation,
     report=report_relaxation,
+    headline=(Headline("z0_m", "relaxed indentation z0", "µm", 1e6, "confidence_95.z0_m"),
+              Headline("terms[].tau_s", "relaxation times", "s", error="confidence_95.terms[].tau_s"),
+              Headline("rms_error_m", "rms fit error", "µm", 1e6)),
 )
 
 DYNAMIC = Analysis(
@@ -1012,6 +1016,8 @@ DYNAMIC = Analysis(
     ),
     plot=plot_dynamic,
     report=report_dynamic,
+    headline=(Headline("mean_indentation_m", "mean indentation while sliding", "µm", 1e6),
+              Headline("cycle_amplitude_m", "cycle amplitude", "µm", 1e6), Headline("period_s", "period")),
 )
 
 

@@ -46,6 +46,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 
 #: isotherms closer than this (K) are one isotherm (e.g. two sweeps at the same set point)
 SAME_TEMPERATURE_K = 0.5
@@ -785,6 +786,11 @@ MASTERING = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("wlf.C1", "WLF C1", "", error="wlf_ci95.C1"),
+              Headline("wlf.C2", "WLF C2", "K", error="wlf_ci95.C2"),
+              Headline("reference_temperature_C", "reference temperature"),
+              Headline("activation_energy_kJ_mol.*", "Arrhenius E_a (b_T)", error="activation_energy_ci95_kJ_mol.*"),
+              Headline("residual_rms_log10.*", "rms residual (log10)")),
 )
 
 FRICTION_MASTER = Analysis(
@@ -805,6 +811,9 @@ FRICTION_MASTER = Analysis(
     ),
     plot=plot_friction,
     report=report_friction,
+    headline=(Headline("wlf.C1", "WLF C1", "", error="wlf_ci95.C1"),
+              Headline("wlf.C2", "WLF C2", "K", error="wlf_ci95.C2"),
+              Headline("reference_temperature_C", "reference temperature")),
 )
 
 

@@ -26,6 +26,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models.surface_physics import DETREND_MODES, band_pass, detrend, power_spectrum_1d, uniform_profile
 
 
@@ -169,6 +170,7 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("bands[].rms_height_m", "rms height per band", "µm", 1e6, over="name"),),
 )
 
 

@@ -25,6 +25,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models.prony_fit import ModulusData, PronyFit, evaluate, fit_prony, window_grid
 from labfric.models.viscoelastic import PronySeries
 
@@ -391,6 +392,9 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("n_terms", "Prony terms"), Headline("G0_Pa", "G0 (instantaneous)", "MPa", 1e-6),
+              Headline("G_inf_Pa", "G∞ (long-term)", "MPa", 1e-6),
+              Headline("rms_relative_error.*", "rms relative error")),
 )
 
 

@@ -40,6 +40,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models.surface_physics import (DETREND_MODES, cutoffs_from_psd, detrend, fit_hdc_self_affine,
                                      fit_psd_hurst,
                                      height_difference_correlation, log_bin, power_spectrum_1d,
@@ -235,6 +236,9 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("hurst", "Hurst exponent H"), Headline("fractal_dimension", "fractal dimension D"),
+              Headline("rms_height_m", "rms height", "µm", 1e6),
+              Headline("xi_parallel_m", "cut-off ξ∥", "mm", 1e3), Headline("xi_perp_m", "cut-off ξ⊥", "µm", 1e6)),
 )
 
 

@@ -33,6 +33,7 @@ from labfric import hookimpl
 from labfric.models import liquids as liquid_db
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result, lookup
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models.surface_physics import interfacial_energy, spreading_coefficient
 
 
@@ -212,6 +213,7 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("spreading_coefficient_mN_m.*", "spreading coefficient S"),),
 )
 
 

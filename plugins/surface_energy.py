@@ -32,6 +32,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models import liquids as liquid_db
 from labfric.models.surface_physics import fit_line, owrk_coordinates, owrk_dy_dtheta
 
@@ -312,6 +313,9 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("total_mN_m", "surface energy", error="total_error_mN_m"),
+              Headline("dispersive_mN_m", "dispersive part", error="dispersive_error_mN_m"),
+              Headline("polar_mN_m", "polar part", error="polar_error_mN_m")),
 )
 
 

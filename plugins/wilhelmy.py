@@ -29,6 +29,7 @@ from labfric import hookimpl
 from labfric.models import liquids as liquid_db
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models.surface_physics import G_STANDARD, fit_line, wilhelmy_contact_angle
 
 BUOYANCY_TOLERANCE = 0.3  # relative difference of fitted and expected slope that earns a warning
@@ -258,6 +259,9 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("advancing_deg", "advancing angle", error="advancing_std_deg"),
+              Headline("receding_deg", "receding angle", error="receding_std_deg"),
+              Headline("hysteresis_deg", "contact angle hysteresis")),
 )
 
 
