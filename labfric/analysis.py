@@ -125,6 +125,14 @@ class Inputs:
     scene: dict[str, Any] = field(default_factory=dict)
     #: plain CSV tables given on the command line that no reader claims (name -> DataFrame)
     tables: dict[str, Any] = field(default_factory=dict)
+    #: where a long analysis says how far it is (``say("speed 2 of 4")``); None outside a run
+    progress: Callable[[str], None] | None = None
+
+    def say(self, message: str) -> None:
+        """Report progress from inside a long step (speeds done of total, FE periods, a ladder
+        rung): shown on the terminal's status line, or as a line on stderr in a log."""
+        if self.progress is not None:
+            self.progress(message)
 
     def of_kind(self, *kinds: str) -> list:
         """The measurements whose kind is one of ``kinds`` (prefixes such as 'dma.' match too)."""

@@ -24,6 +24,8 @@ examples:
   labfric analyze mastering sweeps.txt --json   one analysis on one or more files
   labfric run scene.toml --plan                 what a scene would compute
   labfric run scene.toml --out results/         compute it; report.html, results.xlsx, results.json
+  labfric report out/results.json               rebuild report.html and results.xlsx, computing nothing
+  labfric export abaqus out/results.json        Abaqus material card (Yeoh + Prony) from the fits
   labfric plugins                               every reader and analysis, and where it came from
   labfric bench visco                           run time against error of the numerical methods
 
@@ -105,6 +107,22 @@ def build_parser() -> argparse.ArgumentParser:
     rn.add_argument("--json", action="store_true", help="print results.json to stdout as well")
     rn.add_argument("--store", metavar="PATH", help="results store (SQLite file); default OUT/labfric-store.sqlite")
     rn.add_argument("--no-report", action="store_true", help="skip report.html and results.xlsx")
+
+    rp = sub.add_parser("report", parents=[common], help="rebuild report.html and results.xlsx from results.json",
+                        description="Rebuild report.html and results.xlsx from a scene run's results.json, without "
+                                    "recomputing (tables and figures come from the results store when it is still there).")
+    rp.add_argument("results", metavar="RESULTS.json")
+    rp.add_argument("--out", metavar="DIR", help="output folder (default: the folder of RESULTS.json)")
+
+    ex = sub.add_parser("export", parents=[common], help="material cards for FE programs",
+                        description="Write a material card from the fits of a run: FORMAT abaqus gives "
+                                    "*HYPERELASTIC, YEOH and *VISCOELASTIC, TIME=PRONY blocks.")
+    ex.add_argument("format", metavar="FORMAT", choices=("abaqus",))
+    ex.add_argument("results", metavar="RESULTS.json", help="a scene's results.json, or the JSON of one analysis")
+    ex.add_argument("--out", metavar="FILE.inp", help="write the card there (default: print it)")
+    ex.add_argument("--name", metavar="NAME", help="material name (default: the scene's material name)")
+    ex.add_argument("--hyperelastic", metavar="STEP", help="the step of the Yeoh fit when there are several")
+    ex.add_argument("--prony", metavar="STEP", help="the step of the Prony series when there are several")
 
     b = sub.add_parser("bench", parents=[common], help="run-time-versus-error benchmarks",
                        description="Print run time against error of the numerical methods.")
@@ -190,7 +208,7 @@ def cmd_plugins(args) -> int:
 def cmd_read(args) -> int:
     from labfric.errors import InputError
     from labfric.fsutil import atomic_path, refuse_inputs
-    from labfric.measurement import canonical_columns, jsonable
+    from labfric.measurement import jsonable
 
     reg = _registry(args)
     options = _key_values(args.option, "option")
@@ -198,15 +216,33 @@ def cmd_read(args) -> int:
     if args.csv:
         import pandas as pd
 
+        from labfric.errors import UsageError
+
         refuse_inputs([args.csv], [args.file])
+        csv_path = Path(args.csv)
+        if csv_path.is_dir():
+            raise UsageError(f"--csv {args.csv}: is a folder; give a file name")
+        if not csv_path.parent.is_dir():
+            # never create folders the user did not ask for
+            raise UsageError(f"--csv {args.csv}: the folder {csv_path.parent} does not exist")
+        from labfric.runner import check_output_dir
+
+        check_output_dir(csv_path.parent, what="--csv")
         kinds = sorted({m.kind for m in measurements})
         if "thermal.frames" in kinds:
             raise InputError("thermal.frames measurements have no CSV form (use --json)", args.file)
-        columns = {tuple(canonical_columns(k)) for k in kinds}
-        if len(columns) > 1:
-            raise InputError(f"the file holds measurements of different kinds ({', '.join(kinds)}) "
-                             "that do not share columns; no single CSV", args.file)
-        table = pd.concat([m.data for m in measurements], ignore_index=True)
+        if len(kinds) > 1:
+            # measurements of several kinds stay apart: which one (0-based, in file order) and its
+            # kind; the columns are the union of the kinds' canonical columns
+            parts = []
+            for i, m in enumerate(measurements):
+                part = m.data.copy()
+                part.insert(0, "kind", m.kind)
+                part.insert(0, "measurement", i)
+                parts.append(part)
+            table = pd.concat(parts, ignore_index=True)
+        else:
+            table = pd.concat([m.data for m in measurements], ignore_index=True)
         with atomic_path(args.csv) as tmp:
             table.to_csv(tmp, index=False, float_format="%.10g")
     if args.json or not args.csv:
@@ -222,17 +258,21 @@ def cmd_read(args) -> int:
 
 
 def cmd_analyze(args) -> int:
-    from labfric.runner import analyze_files
+    from labfric.runner import analyze_files, check_output_dir
 
+    if args.out:
+        check_output_dir(Path(args.out), ("result.json",))
+    reg = _registry(args)
     result, analysis = analyze_files(
-        _registry(args), args.name, args.inputs, _key_values(args.param, "param"),
+        reg, args.name, args.inputs, _key_values(args.param, "param"),
         reader=args.reader, options=_key_values(args.option, "option"), out=args.out)
     if args.json:
         print(json.dumps(result.to_json(), indent=2, ensure_ascii=False))
     else:
         from labfric.report import text_summary
 
-        print(text_summary(analysis, result))
+        rows = reg.pm.hook.report_summary(step=analysis.name, analysis=analysis, result=result)
+        print(text_summary(analysis, result, rows))
     return 0
 
 
@@ -240,10 +280,12 @@ def cmd_run(args) -> int:
     from labfric.runner import run_scene
 
     outcome = run_scene(_registry(args), args.scene, out=args.out, only=args.only, plan_only=args.plan,
-                        store_path=args.store, report=not args.no_report, progress=not args.json)
+                        store_path=args.store, report=not args.no_report, progress=True)
     if args.plan:
         print(outcome.plan_text())
-        return 0
+        for name, error in outcome.plan_errors.items():
+            print(f"labfric: error: step {name}: {error}", file=sys.stderr)
+        return 2 if outcome.plan_errors else 0
     if args.json:
         print(json.dumps(outcome.results_json, indent=2, ensure_ascii=False))
     else:
@@ -251,6 +293,19 @@ def cmd_run(args) -> int:
               f"cached: {', '.join(outcome.cached) or 'nothing'}")
         for path in outcome.written:
             print(path)
+    return _announce(outcome)
+
+
+def _announce(outcome) -> int:
+    """The timing line, and one line per failed step on stderr; exit code 2 if any failed."""
+    from labfric.runner import timing_line
+
+    print(f"labfric: {timing_line(outcome)}", file=sys.stderr)
+    for name, error in outcome.failed.items():
+        print(f"labfric: error: step {name} failed: {error}", file=sys.stderr)
+    if outcome.failed:
+        print(f"labfric: {len(outcome.failed)} step(s) failed or skipped; the others' results are written",
+              file=sys.stderr)
     return 2 if outcome.failed else 0
 
 
@@ -261,7 +316,45 @@ def cmd_demo(args) -> int:
     outcome = run_scene(_registry(args), sample_scene(), out=args.out, progress=True)
     report = next((p for p in outcome.written if Path(p).name == "report.html"), None)
     print(report or args.out)
-    return 2 if outcome.failed else 0
+    return _announce(outcome)
+
+
+def cmd_report(args) -> int:
+    from labfric.report import rebuild_report
+    from labfric.runner import check_output_dir
+
+    results = Path(args.results)
+    out = Path(args.out) if args.out else results.parent
+    check_output_dir(out, ("report.html", "results.xlsx"))
+    written, view = rebuild_report(results, out, _registry(args))
+    for path in written:
+        print(path)
+    s = view.stats
+    print(f"labfric: report {s.get('report_html_s', 0):.1f} s ({s.get('sections_rendered', 0)} sections drawn, "
+          f"{s.get('sections_from_cache', 0)} from cache), workbook {s.get('workbook_s', 0):.1f} s", file=sys.stderr)
+    return 0
+
+
+def cmd_export(args) -> int:
+    from labfric.fsutil import refuse_inputs, write_text
+    from labfric.material_cards import abaqus_card, fits_from_json
+
+    fits = fits_from_json(Path(args.results), hyperelastic_step=args.hyperelastic, prony_step=args.prony)
+    card = abaqus_card(fits, name=args.name)
+    if args.out:
+        out = Path(args.out)
+        from labfric.errors import UsageError
+
+        if out.is_dir():
+            raise UsageError(f"--out {out}: is a folder; give a file name")
+        if not out.parent.is_dir():
+            raise UsageError(f"--out {out}: the folder {out.parent} does not exist")
+        refuse_inputs([out], [args.results])
+        write_text(out, card)
+        print(out)
+    else:
+        sys.stdout.write(card)
+    return 0
 
 
 def cmd_bench(args) -> int:
@@ -281,7 +374,7 @@ def cmd_bench(args) -> int:
 
 
 COMMANDS = {"plugins": cmd_plugins, "read": cmd_read, "analyze": cmd_analyze, "run": cmd_run,
-            "demo": cmd_demo, "bench": cmd_bench}
+            "demo": cmd_demo, "report": cmd_report, "export": cmd_export, "bench": cmd_bench}
 
 
 if __name__ == "__main__":

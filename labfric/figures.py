@@ -23,19 +23,39 @@ def new_figure(width: float = 6.4, height: float = 4.0, ncols: int = 1, nrows: i
     return fig, axes.ravel() if nrows * ncols > 1 else axes[0, 0]
 
 
+def _prepare(fig) -> dict:
+    """Axis labels never clipped, one spelling per unit: the savefig options for ``fig``."""
+    from matplotlib.text import Text
+
+    from labfric.report import one_unit_spelling
+
+    for text in fig.findobj(Text):
+        label = text.get_text()
+        if label and ("um" in label or "μm" in label):
+            fixed = one_unit_spelling(label)
+            if fixed != label:
+                text.set_text(fixed)
+    # a figure with a layout engine (constrained, as new_figure makes) already fits its labels;
+    # any other is cropped to what it draws, so no label is cut off
+    return {} if fig.get_layout_engine() is not None else {"bbox_inches": "tight", "pad_inches": 0.05}
+
+
 def to_svg(fig) -> str:
     import matplotlib
 
+    options = _prepare(fig)
     with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "labfric"}):
         buf = io.StringIO()
-        fig.savefig(buf, format="svg", metadata={"Date": None})
+        fig.savefig(buf, format="svg", metadata={"Date": None}, **options)
     text = buf.getvalue()
     return text[text.find("<svg"):]
 
 
 def to_png(fig, dpi: int = 120) -> bytes:
+    options = _prepare(fig)
+    options.setdefault("bbox_inches", "tight")
     buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=dpi)
+    fig.savefig(buf, format="png", dpi=dpi, **options)
     return buf.getvalue()
 
 
@@ -54,6 +74,15 @@ def _label(m) -> str:
     return str(step or m.metadata.get("specimen_name") or m.kind)
 
 
+KIND_WORDS = {
+    "dma.frequency_sweep": "DMA frequency sweeps", "dma.temperature_sweep": "DMA temperature sweep",
+    "dma.strain_sweep": "DMA strain sweep", "quasistatic.stress_strain": "Quasi-static stress against strain",
+    "friction.run": "Friction force against time", "indentation.timeseries": "Indentation against time",
+    "wetting.wilhelmy": "Wilhelmy force against immersion depth", "wetting.contact_angles": "Contact angles per liquid",
+    "surface.profile": "Surface profile", "thermal.frames": "Infrared frames",
+}
+
+
 def input_section(input_id: str, measurements: list) -> ReportSection:
     """A plot of the canonical columns of one input file's measurements and their metadata."""
     kinds = sorted({m.kind for m in measurements})
@@ -62,7 +91,8 @@ def input_section(input_id: str, measurements: list) -> ReportSection:
         ms = [m for m in measurements if m.kind == kind]
         fig = _plot_kind(kind, ms)
         if fig is not None:
-            figures.append((f"{input_id}: {kind} ({len(ms)} measurement{'s' if len(ms) != 1 else ''})", fig))
+            figures.append((f"{KIND_WORDS.get(kind, kind)} in input {input_id} ({len(ms)} measurement"
+                            f"{'s' if len(ms) != 1 else ''})", fig))
     first = measurements[0]
     prov = first.provenance
     rows = [("file", prov.path if prov else "?"), ("sha256", prov.sha256 if prov else "?"),

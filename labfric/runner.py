@@ -133,7 +133,8 @@ class AnalysisStep:
     reads: list[str]  # read step names
     upstream: dict[str, str]  # result name -> step name
     implicit: bool = False
-    key: str = ""
+    key: str = ""  # the exact key (see resolve_key); before the run, the key over every upstream result
+    base_key: str = ""  # everything but the upstream results' keys
 
 
 @dataclass
@@ -159,12 +160,22 @@ class Outcome:
     results_json: dict[str, Any] = field(default_factory=dict)
     written: list[Path] = field(default_factory=list)
     status: dict[str, str] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)
+    report_stats: dict[str, Any] = field(default_factory=dict)
+    timing: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def plan_errors(self) -> dict[str, str]:
+        """Read steps that cannot run: a missing input file, no reader for it, an unknown reader."""
+        return {s.name: s.error for s in self.plan.steps if isinstance(s, ReadStep) and s.error}
 
     def plan_text(self) -> str:
         lines = []
         for i, s in enumerate(self.plan.steps, start=1):
             state = self.status.get(s.name, "")
             if isinstance(s, ReadStep):
+                if s.error:
+                    state = f"error: {s.error}"
                 lines.append(f"{i:>2}. {s.name:<28} reader {s.reader} {s.reader_version}: {s.path}  [{state}]")
             else:
                 deps = ", ".join(s.reads + [f"{r}<-{st}" for r, st in s.upstream.items()]) or "-"
@@ -186,11 +197,26 @@ def plan_scene(reg, scene, only: list[str] | None = None) -> Plan:
         except UsageError as exc:
             raise InputError(f"[steps.{name}]: {exc}", scene.path) from None
 
+    known_results = sorted({e.obj.provides for e in reg.analyses.values()})
+    for name, s in steps.items():
+        analysis = analyses[name]
+        takes = list(analysis.needs) + list(analysis.uses)
+        for slot, target in s.results.items():
+            if slot not in takes:
+                what = "not a result any analysis provides" if slot not in known_results else \
+                    f"a result analysis {analysis.name} does not use"
+                raise InputError(f"[steps.{name}] results: {slot!r} is {what}; {analysis.name} takes "
+                                 f"{', '.join(takes) or 'no results'}", scene.path)
+            if target in steps and analyses[target].provides != slot:
+                raise InputError(f"[steps.{name}] results: {slot} = {target!r}, but step {target!r} provides "
+                                 f"{analyses[target].provides!r}, not {slot!r}", scene.path)
+
     def provider(step: SceneStep, result_name: str, required: bool) -> str | None:
         if result_name in step.results:
             target = step.results[result_name]
             if target not in steps:
-                raise InputError(f"[steps.{step.name}] results: no step named {target!r}", scene.path)
+                raise InputError(f"[steps.{step.name}] results: no step named {target!r} (steps: "
+                                 f"{', '.join(steps)})", scene.path)
             return target
         found = [n for n, a in analyses.items() if a.provides == result_name and n != step.name]
         if len(found) > 1:
@@ -317,16 +343,82 @@ def plan_scene(reg, scene, only: list[str] | None = None) -> Plan:
                     file_hashes[p.name] = sha256_path(candidate)
         ast = AnalysisStep(name=name, analysis=analysis, params=params, reads=[r.name for r in rsteps],
                            upstream=upstream[name], implicit=step.implicit)
-        ast.key = make_key("analysis", analysis.name, analysis.version, params, file_hashes,
-                           sorted(r.key for r in rsteps),
-                           {r: analysis_steps[s].key for r, s in sorted(ast.upstream.items())},
-                           _scene_context_key(analysis, scene))
+        # which upstream results are present is part of the base (an analysis may branch on it);
+        # their keys join only for the results the analysis actually reads (see resolve_key)
+        ast.base_key = make_key("analysis", analysis.name, analysis.version, params, file_hashes,
+                                sorted(r.key for r in rsteps), sorted(ast.upstream),
+                                _scene_context_key(analysis, scene))
+        ast.key = exact_key(ast.base_key, {r: analysis_steps[s].key for r, s in ast.upstream.items()})
         analysis_steps[name] = ast
         for r in rsteps:
             if r not in plan_steps:
                 plan_steps.append(r)
         plan_steps.append(ast)
     return Plan(steps=plan_steps, requested=requested)
+
+
+def exact_key(base_key: str, upstream_keys: dict[str, str]) -> str:
+    """A step's key: its base and the keys of the upstream results it reads."""
+    from labfric.store import make_key
+
+    return make_key("analysis-exact", base_key, dict(sorted(upstream_keys.items())))
+
+
+def _deps_key(base_key: str) -> str:
+    return "uses:" + base_key
+
+
+def resolve_key(store, s: "AnalysisStep", keys: dict[str, str]) -> tuple[str, bool]:
+    """(key, known): the exact key from the set of upstream results the step read when it last ran
+    with this base key (known=True), else the key over every upstream result (known=False).
+    ``keys``: step name -> the final key of each step resolved so far."""
+    upstream = {r: keys.get(st, "") for r, st in s.upstream.items()}
+    record = store._payload(_deps_key(s.base_key)) if store is not None else None
+    if record is not None and set(record.get("used", [])) <= set(upstream):
+        return exact_key(s.base_key, {r: upstream[r] for r in record["used"]}), True
+    return exact_key(s.base_key, upstream), False
+
+
+class _ReadTracking(dict):
+    """The upstream results handed to an analysis, noting which it reads: only those take part
+    in its key. Membership (``in``) is free: which results are present is in the base key."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.read: set[str] = set()
+
+    def __getitem__(self, key):
+        self.read.add(key)
+        return super().__getitem__(key)
+
+    def get(self, key, default=None):
+        if key in self:
+            self.read.add(key)
+        return super().get(key, default)
+
+    def _all(self):
+        self.read.update(super().keys())
+
+    def __iter__(self):
+        self._all()
+        return super().__iter__()
+
+    def values(self):
+        self._all()
+        return super().values()
+
+    def items(self):
+        self._all()
+        return super().items()
+
+    def copy(self):
+        self._all()
+        return dict(super().items())
+
+    def pop(self, key, *default):
+        if key in self:
+            self.read.add(key)
+        return super().pop(key, *default)
 
 
 def _scene_context_key(analysis: Analysis, scene) -> Any:
@@ -336,28 +428,79 @@ def _scene_context_key(analysis: Analysis, scene) -> Any:
     return {k: ctx.get(k) for k in keys}
 
 
-class _Progress:
-    """A one-line progress bar on stderr, shown only when stderr is a terminal."""
+class Progress:
+    """Where a run is, on stderr. On a terminal: one line redrawn in place (the step and what it
+    says of itself). Elsewhere (CI logs, batch jobs): one line per step finished, with its time,
+    and each message a long step gives about itself."""
 
-    def __init__(self, total: int, enabled: bool):
+    def __init__(self, total: int, enabled: bool, stream=None):
         self.total, self.done = total, 0
-        self.enabled = enabled and sys.stderr.isatty() and total > 0
+        self.stream = stream or sys.stderr
+        self.enabled = enabled and total >= 0
+        self.tty = self.enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.label = ""
+
+    def _draw(self, text: str) -> None:
+        width = 24
+        filled = int(width * self.done / self.total) if self.total else width
+        self.stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} {text[:60]:<60}")
+        self.stream.flush()
 
     def step(self, label: str) -> None:
+        self.label = label
+        if self.tty:
+            self._draw(label)
+
+    def say(self, message: str) -> None:
+        """A message from inside a step ('speed 2 of 4'), or from the runner ('writing report')."""
         if not self.enabled:
             return
-        width = 24
-        filled = int(width * self.done / self.total)
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} {label[:40]:<40}")
-        sys.stderr.flush()
+        text = f"{self.label}: {message}" if self.label else message
+        if self.tty:
+            self._draw(text)
+        else:
+            self.stream.write(f"labfric: {text}\n")
+            self.stream.flush()
 
-    def advance(self) -> None:
+    def finished(self, name: str, status: str, seconds: float) -> None:
         self.done += 1
+        if self.enabled and not self.tty:
+            self.stream.write(f"labfric: [{self.done}/{self.total}] {name}: {status} ({seconds:.1f} s)\n")
+            self.stream.flush()
 
     def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\r" + " " * 80 + "\r")
-            sys.stderr.flush()
+        if self.tty:
+            self.stream.write("\r" + " " * 96 + "\r")
+            self.stream.flush()
+
+
+def check_output_dir(out_dir: Path, files: tuple[str, ...] = (), what: str = "--out") -> None:
+    """UsageError before any computation if the outputs cannot be written: ``out_dir`` is a file
+    or lies under one, cannot be created or written, or one of ``files`` in it is a folder."""
+    import os
+    import tempfile
+
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UsageError(f"{what} {out_dir}: is a file, not a folder")
+    existing = out_dir
+    while not existing.exists():
+        if existing.parent == existing:
+            break
+        existing = existing.parent
+    if existing.exists() and not existing.is_dir():
+        raise UsageError(f"{what} {out_dir}: {existing} is a file, so no folder can be made under it")
+    for name in files:
+        target = out_dir / name
+        if target.is_dir():
+            raise UsageError(f"{what} {out_dir}: {target} is a folder; it must be free for the output file {name}")
+    # a real probe: permission bits say nothing for root or on a read-only filesystem
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".labfric-probe.", dir=existing)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise UsageError(f"{what} {out_dir}: cannot write there ({exc.strerror or exc})") from None
 
 
 def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = None, plan_only: bool = False,
@@ -365,47 +508,80 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
     from labfric.scene import load_scene
     from labfric.store import ResultStore
 
+    t_start = time.perf_counter()
     scene = load_scene(scene_path)
     plan = plan_scene(reg, scene, only)
     out_dir = Path(out) if out else (scene.out_dir or Path("labfric-out"))
     store_file = Path(store_path) if store_path else (scene.store or out_dir / "labfric-store.sqlite")
     outcome = Outcome(plan=plan, store_path=store_file)
     if plan_only:
-        if store_file.exists():
-            store = ResultStore(store_file)
-            try:
-                for s in plan.steps:
-                    outcome.status[s.name] = "cached" if store.has(s.key) else "to run"
-            finally:
+        store = ResultStore(store_file) if store_file.is_file() else None
+        keys: dict[str, str] = {}
+        try:
+            for s in plan.steps:
+                keys[s.name] = s.key if isinstance(s, ReadStep) else resolve_key(store, s, keys)[0]
+                if isinstance(s, ReadStep) and s.error:
+                    outcome.status[s.name] = "error"
+                elif store is not None and store.has(keys[s.name]):
+                    outcome.status[s.name] = "cached"
+                else:
+                    outcome.status[s.name] = "to run"
+        finally:
+            if store is not None:
                 store.close()
-        else:
-            outcome.status = {s.name: "to run" for s in plan.steps}
         return outcome
 
     from labfric.fsutil import refuse_inputs
 
+    outputs = ("report.html", "results.xlsx", "results.json") if report else ("results.json",)
+    check_output_dir(out_dir, outputs)
+    if store_path or scene.store:  # else the store is inside out_dir, checked above
+        check_output_dir(store_file.parent, (store_file.name,), what="--store")
     refuse_inputs([out_dir / n for n in ("report.html", "results.xlsx", "results.json")] + [store_file],
                   [i.file for i in scene.inputs] + [scene.path])
     store = ResultStore(store_file)
-    bar = _Progress(len(plan.steps), progress)
-    keys: dict[str, str] = {}
+    bar = Progress(len(plan.steps), progress)
+    keys = {}
+    t_steps = time.perf_counter()
     try:
         for s in plan.steps:
             bar.step(s.name)
-            keys[s.name] = s.key
+            t0 = time.perf_counter()
             if isinstance(s, ReadStep):
                 _run_read(reg, store, s, outcome)
             else:
-                _run_analysis(store, s, scene, outcome)
-            bar.advance()
+                s.key, _ = resolve_key(store, s, keys)
+                _run_analysis(store, s, scene, outcome, keys, say=bar.say)
+            keys[s.name] = s.key
+            outcome.seconds[s.name] = time.perf_counter() - t0
+            bar.finished(s.name, outcome.status.get(s.name, ""), outcome.seconds[s.name])
+        outcome.timing["steps_s"] = time.perf_counter() - t_steps
+        outcome.results_json = _results_json(scene, plan, outcome, keys)
+        from labfric.report import write_scene_outputs
+
+        t_report = time.perf_counter()
+        bar.step("")
+        outcome.written = write_scene_outputs(out_dir, scene, outcome, reg, report=report, progress=bar.say)
+        outcome.timing["report_s"] = time.perf_counter() - t_report
     finally:
         bar.close()
         store.close()
-    outcome.results_json = _results_json(scene, plan, outcome, keys)
-    from labfric.report import write_scene_outputs
-
-    outcome.written = write_scene_outputs(out_dir, scene, outcome, reg, report=report)
+    outcome.timing["total_s"] = time.perf_counter() - t_start
+    outcome.timing["setup_s"] = t_steps - t_start
     return outcome
+
+
+def timing_line(outcome: Outcome) -> str:
+    """'steps 42.1 s (3 computed, 13 from the store); report 4.2 s: html 3.1 s (5 sections drawn,
+    21 from cache), workbook 1.1 s'."""
+    t, r = outcome.timing, outcome.report_stats
+    line = (f"timing: total {t.get('total_s', 0):.1f} s; plan {t.get('setup_s', 0):.1f} s; "
+            f"steps {t.get('steps_s', 0):.1f} s ({len(outcome.executed)} computed, {len(outcome.cached)} from the store)")
+    if r:
+        line += (f"; report {t.get('report_s', 0):.1f} s: html {r.get('report_html_s', 0):.1f} s "
+                 f"({r.get('sections_rendered', 0)} sections drawn, {r.get('sections_from_cache', 0)} from cache), "
+                 f"workbook {r.get('workbook_s', 0):.1f} s{' (from cache)' if r.get('workbook_from_cache') else ''}")
+    return line
 
 
 def _run_read(reg, store, s: ReadStep, outcome: Outcome) -> None:
@@ -431,7 +607,8 @@ def _run_read(reg, store, s: ReadStep, outcome: Outcome) -> None:
     outcome.status[s.name] = "executed"
 
 
-def _run_analysis(store, s: AnalysisStep, scene, outcome: Outcome) -> None:
+def _run_analysis(store, s: AnalysisStep, scene, outcome: Outcome, keys: dict[str, str] | None = None,
+                  say=None) -> None:
     blocked = [d for d in s.reads + list(s.upstream.values()) if d in outcome.failed or
                outcome.status.get(d) == "skipped"]
     if blocked:
@@ -446,13 +623,14 @@ def _run_analysis(store, s: AnalysisStep, scene, outcome: Outcome) -> None:
         return
     measurements = [m for r in s.reads for m in outcome.measurements.get(r.split(":", 1)[1], [])
                     if s.analysis.accepts(m.kind)]
-    results = {r: outcome.results[st] for r, st in s.upstream.items()}
+    results = _ReadTracking({r: outcome.results[st] for r, st in s.upstream.items()})
     t0 = time.perf_counter()
     try:
         if s.analysis.min_inputs and len(measurements) < s.analysis.min_inputs:
             raise InputError(f"step {s.name}: analysis {s.analysis.name} needs at least {s.analysis.min_inputs} "
                              f"measurement(s) of {', '.join(s.analysis.inputs)}, got {len(measurements)}", scene.path)
-        result = _call(s.analysis, Inputs(measurements=measurements, results=results, scene=scene.context), s.params)
+        result = _call(s.analysis, Inputs(measurements=measurements, results=results, scene=scene.context,
+                                          progress=say), s.params)
     except LabfricError as exc:
         outcome.failed[s.name] = str(exc)
         outcome.status[s.name] = "failed"
@@ -467,6 +645,12 @@ def _run_analysis(store, s: AnalysisStep, scene, outcome: Outcome) -> None:
         return
     result.info = _info(s.analysis, s.params, measurements, time.perf_counter() - t0)
     result.info["step"] = s.name
+    # the exact key: the base and only the upstream results the analysis read
+    used = sorted(results.read & set(s.upstream))
+    if keys is not None:
+        s.key = exact_key(s.base_key, {r: keys.get(s.upstream[r], "") for r in used})
+    result.info["used_results"] = used
+    store._put(_deps_key(s.base_key), "uses", s.name, s.analysis.name, str(s.analysis.version), {"used": used})
     store.put_result(s.key, s.name, s.analysis.name, s.analysis.version, result)
     outcome.results[s.name] = result
     outcome.executed.append(s.name)
