@@ -152,6 +152,7 @@ class Analysis:
     ``headline``: its key results (``labfric.headline.Headline``, or a plain path such as
     'wlf.C1'), shown first by the report's summary, ``labfric analyze`` and the workbook's
     summary sheet; empty = its top-level scalar numbers.
+    ``captions``: words for figure ids ('tan_delta_peak' -> 'tan δ against temperature ...').
     """
 
     name: str
@@ -169,6 +170,8 @@ class Analysis:
     #: scene tables the function reads directly (e.g. ('material',)): part of the cache key
     scene_keys: tuple[str, ...] = ()
     headline: tuple[Any, ...] = ()
+    #: figure id (a key of ``plot(result)``) -> its caption in words, for the report
+    captions: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self):
         if not self.provides:

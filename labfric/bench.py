@@ -15,20 +15,51 @@ from typing import Any, Callable
 
 
 @dataclass
+class Target:
+    """A speed or accuracy goal of a table and whether this run met it (None: not measured)."""
+
+    goal: str
+    met: bool | None
+    measured: str = ""
+
+
+@dataclass
 class Table:
     title: str
     columns: list[str]
     rows: list[list[Any]] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
+    targets: list[Target] = field(default_factory=list)
 
     def add(self, *row: Any) -> None:
         self.rows.append(list(row))
+
+    def target(self, goal: str, met: bool | None, measured: str = "") -> None:
+        self.targets.append(Target(goal, None if met is None else bool(met), measured))
+
+    def targets_line(self) -> str:
+        """The table's last line: which targets were met and which were not."""
+        if not self.targets:
+            return "targets: none set for this table"
+
+        def item(t: Target) -> str:
+            return f"{t.goal} ({t.measured})" if t.measured else t.goal
+
+        met = [item(t) for t in self.targets if t.met]
+        missed = [item(t) for t in self.targets if t.met is False]
+        unknown = [item(t) for t in self.targets if t.met is None]
+        parts = [f"met: {'; '.join(met) or 'none'}", f"not met: {'; '.join(missed) or 'none'}"]
+        if unknown:
+            parts.append(f"not measured: {'; '.join(unknown)}")
+        return "targets: " + " | ".join(parts)
 
     def to_json(self) -> dict[str, Any]:
         from labfric.measurement import jsonable
 
         return {"title": self.title, "columns": self.columns,
-                "rows": [dict(zip(self.columns, jsonable(r))) for r in self.rows], "notes": self.notes}
+                "rows": [dict(zip(self.columns, jsonable(r))) for r in self.rows], "notes": self.notes,
+                "targets": [{"goal": t.goal, "met": t.met, "measured": t.measured} for t in self.targets],
+                "targets_line": self.targets_line()}
 
     def render(self) -> str:
         def fmt(v: Any) -> str:
@@ -45,6 +76,7 @@ class Table:
                  "  ".join("-" * w for w in widths)]
         lines += ["  ".join(v.rjust(w) for v, w in zip(r, widths)) for r in cells]
         lines += [f"note: {n}" for n in self.notes]
+        lines.append(self.targets_line())
         return "\n".join(lines)
 
 

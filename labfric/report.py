@@ -35,7 +35,7 @@ from labfric.headline import HeadlineRow, format_at, format_number, format_value
 from labfric.measurement import jsonable
 
 #: change when the HTML of a section changes, so cached fragments of older labfric are not reused
-REPORT_FORMAT = "3"
+REPORT_FORMAT = "4"
 
 CSS = """
 *{box-sizing:border-box}
@@ -261,18 +261,19 @@ def html_table(frame, max_rows: int = 60) -> str:
     return f"<div class='tablewrap'><table><tr>{head}</tr>{''.join(body)}</table></div>{more}"
 
 
-def caption_in_words(caption: str) -> str:
-    """A figure id ('tan_delta_peak') becomes words; a caption that is already words is kept."""
+def caption_in_words(caption: str, captions: dict[str, str] | None = None) -> str:
+    """A figure id ('tan_delta_peak') becomes the analysis' caption for it, else words; a caption
+    that is already words is kept."""
     caption = one_unit_spelling(caption)
     if " " not in caption.strip():
-        return words(caption)
+        return (captions or {}).get(caption) or words(caption)
     return caption
 
 
-def _figure_html(caption: str, fig: Any) -> str:
+def _figure_html(caption: str, fig: Any, captions: dict[str, str] | None = None) -> str:
     from labfric.figures import to_svg
 
-    caption = caption_in_words(caption)
+    caption = caption_in_words(caption, captions)
     try:
         svg = fig if isinstance(fig, str) else to_svg(fig)
     except Exception as exc:
@@ -281,10 +282,10 @@ def _figure_html(caption: str, fig: Any) -> str:
             f"<figcaption>{escape(caption)}</figcaption></figure>")
 
 
-def _section_body(section: ReportSection) -> str:
+def _section_body(section: ReportSection, captions: dict[str, str] | None = None) -> str:
     parts = [section.html]
     for caption, fig in section.figures:
-        parts.append(_figure_html(caption, fig))
+        parts.append(_figure_html(caption, fig, captions))
     for caption, frame in section.tables:
         parts.append(f"<h3>{escape(one_unit_spelling(caption))}</h3>{html_table(frame)}")
     return "\n".join(parts)
@@ -366,9 +367,12 @@ class FragmentCache:
 
 
 def _fragment_key(*parts: Any) -> str:
+    from labfric import figures
     from labfric.store import make_key
 
-    return make_key("report-fragment", REPORT_FORMAT, __version__, *parts)
+    # the code that turns sections into HTML (this module, figures.py) is part of every key
+    return make_key("report-fragment", REPORT_FORMAT, __version__, _code_hash(_fragment_key),
+                    _code_hash(figures.to_svg), *parts)
 
 
 def _step_sections(reg, step: StepView) -> list[dict]:
@@ -392,7 +396,8 @@ def _step_sections(reg, step: StepView) -> list[dict]:
         if k == 0 and result.warnings:
             # each warning once, in the step's first section (and in the summary)
             body = "".join(f"<p class='warn'>warning: {escape(w)}</p>" for w in dict.fromkeys(result.warnings))
-        out.append({"title": title, "order": sec.order, "html": body + _section_body(sec)})
+        captions = getattr(step.analysis, "captions", None)
+        out.append({"title": title, "order": sec.order, "html": body + _section_body(sec, captions)})
     return out
 
 
@@ -449,7 +454,9 @@ def build_report_html(view_or_scene, outcome=None, reg=None) -> str:
     for step in view.steps:
         if step.is_read or step.result is None:
             continue
-        key = _fragment_key("step", step.key, step.name, section_code) if step.key else ""
+        drawn_by = [_code_hash(step.analysis.report)] if getattr(step.analysis, "report", None) else []
+        captions = dict(getattr(step.analysis, "captions", {}) or {})
+        key = _fragment_key("step", step.key, step.name, section_code, drawn_by, captions) if step.key else ""
         items = cache.get(key)
         if items is None:
             cache.misses += 1

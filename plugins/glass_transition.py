@@ -116,6 +116,7 @@ ANALYSIS = Analysis(
     report=report,
     headline=(Headline("tg_tan_delta_C", "Tg (tan δ peak)"), Headline("tg_loss_modulus_C", "Tg (G'' peak)"),
               Headline("tan_delta_max", "tan δ at its peak")),
+    captions={'tan_delta_peak': 'tan δ against temperature with the fitted peak (Tg)'},
 )
 
 

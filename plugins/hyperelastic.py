@@ -320,6 +320,7 @@ ANALYSIS = Analysis(
     headline=tuple(Headline(f"{c}_Pa", f"Yeoh {c}" if c != "C01" else c, "MPa", 1e-6, f"confidence_95_Pa.{c}")
                    for c in ("C10", "C20", "C30", "C01"))
     + (Headline("initial_shear_modulus_Pa", "initial shear modulus", "MPa", 1e-6),),
+    captions={'hyperelastic': 'Nominal stress against strain per test mode with the fitted model, and the Drucker stability check'},
 )
 
 

@@ -995,6 +995,8 @@ RELAXATION = Analysis(
     headline=(Headline("z0_m", "relaxed indentation z0", "µm", 1e6, "confidence_95.z0_m"),
               Headline("terms[].tau_s", "relaxation times", "s", error="confidence_95.terms[].tau_s"),
               Headline("rms_error_m", "rms fit error", "µm", 1e6)),
+    captions={'relaxation_fit': 'Static hold: measured indentation, the Maxwell fit and its residual',
+              'indentation_series': 'The whole indentation series with the fitted hold and the start of sliding'},
 )
 
 DYNAMIC = Analysis(
@@ -1018,6 +1020,8 @@ DYNAMIC = Analysis(
     report=report_dynamic,
     headline=(Headline("mean_indentation_m", "mean indentation while sliding", "µm", 1e6),
               Headline("cycle_amplitude_m", "cycle amplitude", "µm", 1e6), Headline("period_s", "period")),
+    captions={'dynamic_indentation': 'Indentation while sliding, with the cycles used',
+              'cycle_statistics': 'Mean and amplitude of each indentation cycle'},
 )
 
 

@@ -171,6 +171,7 @@ ANALYSIS = Analysis(
     plot=plot,
     report=report,
     headline=(Headline("bands[].rms_height_m", "rms height per band", "µm", 1e6, over="name"),),
+    captions={'bands': 'The profile split into its wavelength bands'},
 )
 
 

@@ -395,6 +395,7 @@ ANALYSIS = Analysis(
     headline=(Headline("n_terms", "Prony terms"), Headline("G0_Pa", "G0 (instantaneous)", "MPa", 1e-6),
               Headline("G_inf_Pa", "G∞ (long-term)", "MPa", 1e-6),
               Headline("rms_relative_error.*", "rms relative error")),
+    captions={'prony': 'Prony series against the data it was fitted to, its relative error, and the interconverted curve'},
 )
 
 

@@ -239,6 +239,8 @@ ANALYSIS = Analysis(
     headline=(Headline("hurst", "Hurst exponent H"), Headline("fractal_dimension", "fractal dimension D"),
               Headline("rms_height_m", "rms height", "µm", 1e6),
               Headline("xi_parallel_m", "cut-off ξ∥", "mm", 1e3), Headline("xi_perp_m", "cut-off ξ⊥", "µm", 1e6)),
+    captions={'hdc': 'Height difference correlation against lag, with the self-affine fit',
+              'psd': 'Power spectral density against wavenumber, with the power-law fit'},
 )
 
 

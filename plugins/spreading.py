@@ -214,6 +214,7 @@ ANALYSIS = Analysis(
     plot=plot,
     report=report,
     headline=(Headline("spreading_coefficient_mN_m.*", "spreading coefficient S"),),
+    captions={'spreading_coefficient': 'Spreading coefficient S per liquid (S < 0: the film breaks up, dry patches)'},
 )
 
 

@@ -316,6 +316,7 @@ ANALYSIS = Analysis(
     headline=(Headline("total_mN_m", "surface energy", error="total_error_mN_m"),
               Headline("dispersive_mN_m", "dispersive part", error="dispersive_error_mN_m"),
               Headline("polar_mN_m", "polar part", error="polar_error_mN_m")),
+    captions={'owrk': 'OWRK plot: one point per liquid, the fitted line gives the polar and dispersive parts'},
 )
 
 

@@ -262,6 +262,7 @@ ANALYSIS = Analysis(
     headline=(Headline("advancing_deg", "advancing angle", error="advancing_std_deg"),
               Headline("receding_deg", "receding angle", error="receding_std_deg"),
               Headline("hysteresis_deg", "contact angle hysteresis")),
+    captions={'wilhelmy': 'Wilhelmy force against immersion depth, advancing and receding branches with their fits'},
 )
 
 

@@ -182,3 +182,160 @@ def test_store_that_is_not_sqlite_is_an_input_error(tmp_path):
     bad.write_text("this is not a database, it is a text file that someone named .sqlite\n" * 20)
     with pytest.raises(InputError, match="not a labfric SQLite store"):
         ResultStore(bad)
+
+
+# --- wiring, exact keys, failures announced ------------------------------------------------------
+
+TOY_PLUGIN = '''
+from labfric import Analysis, Parameter, Result, hookimpl
+
+
+def _value(inputs, params):
+    return Result(data={"value": params["k"]})
+
+
+def _alpha(inputs, params):
+    # reads beta only; gamma is present (so the scene wires it) but never read
+    return Result(data={"value": 10 * inputs.results["beta"].data["value"], "has_gamma": "gamma" in inputs.results})
+
+
+@hookimpl
+def register_analyses():
+    return [Analysis(name="beta", function=_value, parameters=(Parameter("k", 1.0),)),
+            Analysis(name="gamma", function=_value, parameters=(Parameter("k", 1.0),)),
+            Analysis(name="alpha", function=_alpha, uses=("beta", "gamma")),
+            Analysis(name="cyc_a", function=_value, uses=("cyc_b",), parameters=(Parameter("k", 1.0),)),
+            Analysis(name="cyc_b", function=_value, uses=("cyc_a",), parameters=(Parameter("k", 1.0),))]
+'''
+
+
+@pytest.fixture
+def toy(tmp_path):
+    folder = tmp_path / "plugins"
+    folder.mkdir()
+    (folder / "toy_steps.py").write_text(TOY_PLUGIN)
+    return folder
+
+
+def _toy_scene(tmp_path, body):
+    path = tmp_path / "toy.toml"
+    path.write_text(textwrap.dedent(body))
+    return path
+
+
+def test_a_key_holds_only_the_results_a_step_reads(cli, tmp_path, toy):
+    scene = _toy_scene(tmp_path, """
+        [steps.beta]
+        params = { k = 2.0 }
+        [steps.gamma]
+        params = { k = 3.0 }
+        [steps.alpha]
+    """)
+    out = tmp_path / "out"
+    r = cli("--plugins-dir", toy, "run", scene, "--out", out)
+    assert r.code == 0, r.err
+    res = _results(out)
+    assert res["results"]["alpha"]["value"] == 20.0 and res["results"]["alpha"]["has_gamma"] is True
+    assert res["results"]["alpha"]["_info"]["used_results"] == ["beta"]
+    # gamma changes: alpha did not read it, so alpha comes from the store
+    scene.write_text(scene.read_text().replace("k = 3.0", "k = 4.0"))
+    r = cli("--plugins-dir", toy, "run", scene, "--out", out)
+    assert r.code == 0, r.err
+    res = _results(out)
+    assert res["executed_steps"] == ["gamma"] and set(res["cached_steps"]) == {"beta", "alpha"}
+    # beta changes: alpha read it, so alpha is computed again, with the new value
+    scene.write_text(scene.read_text().replace("k = 2.0", "k = 5.0"))
+    r = cli("--plugins-dir", toy, "run", scene, "--out", out)
+    res = _results(out)
+    assert res["executed_steps"] == ["beta", "alpha"] and res["results"]["alpha"]["value"] == 50.0
+    r = cli("--plugins-dir", toy, "run", scene, "--out", out, "--plan")
+    assert r.code == 0 and r.out.count("[cached]") == 3
+
+
+def test_an_unknown_or_unused_result_slot_is_an_error(cli, tmp_path, toy):
+    scene = _toy_scene(tmp_path, """
+        [steps.beta]
+        [steps.alpha]
+        results = { betta = "beta" }
+    """)
+    r = cli("--plugins-dir", toy, "run", scene, "--out", tmp_path / "out")
+    assert r.code == 2
+    assert "'betta' is not a result any analysis provides" in r.err and "alpha takes beta, gamma" in r.err
+    scene = _toy_scene(tmp_path, """
+        [steps.gamma]
+        [steps.beta]
+        results = { gamma = "gamma" }
+    """)
+    r = cli("--plugins-dir", toy, "run", scene, "--out", tmp_path / "out")
+    assert r.code == 2 and "'gamma' is a result analysis beta does not use" in r.err
+    scene = _toy_scene(tmp_path, """
+        [steps.beta]
+        [steps.gamma]
+        [steps.alpha]
+        results = { beta = "gamma" }
+    """)
+    r = cli("--plugins-dir", toy, "run", scene, "--out", tmp_path / "out")
+    assert r.code == 2 and "step 'gamma' provides 'gamma', not 'beta'" in r.err
+    assert not (tmp_path / "out").exists()
+
+
+def test_cycles_between_steps_are_detected(cli, tmp_path, toy):
+    scene = _toy_scene(tmp_path, """
+        [steps.cyc_a]
+        [steps.cyc_b]
+    """)
+    r = cli("--plugins-dir", toy, "run", scene, "--out", tmp_path / "out")
+    assert r.code == 2 and "cycle" in r.err and str(scene) in r.err
+
+
+def test_failed_steps_are_announced_on_stderr(cli, scene_dir):
+    scene = scene_dir / "scene.toml"
+    scene.write_text(textwrap.dedent("""
+        [[inputs]]
+        id = "tsweep"
+        file = "ares_trios_text_sweeps.txt"
+        [[inputs]]
+        id = "gone"
+        file = "missing_export.txt"
+        [steps.glass_transition]
+        inputs = ["tsweep"]
+        [steps.tg_of_missing]
+        analysis = "glass_transition"
+        inputs = ["gone"]
+    """))
+    r = cli("run", scene, "--out", scene_dir / "out")
+    assert r.code == 2
+    errors = [ln for ln in r.err.splitlines() if ln.startswith("labfric: error:")]
+    assert len(errors) == 2
+    assert "step read:gone failed" in errors[0] and "no such file" in errors[0]
+    assert "step tg_of_missing failed" in errors[1] and "skipped" in errors[1]
+    # outside a terminal: one line per finished step, with its time, and the report being written
+    assert "labfric: [3/4] glass_transition: executed (" in r.err
+    assert "writing report.html" in r.err
+    # --plan flags the missing file as an error before anything runs
+    r = cli("run", scene, "--out", scene_dir / "out2", "--plan")
+    assert r.code == 2 and "[error: " in r.out and "no such file]" in r.out
+    assert "labfric: error: step read:gone:" in r.err and "missing_export.txt" in r.err
+
+
+def test_plan_flags_an_unknown_reader(cli, scene_dir):
+    scene = scene_dir / "scene.toml"
+    scene.write_text('[[inputs]]\nid = "t"\nfile = "ares_trios_text_sweeps.txt"\nreader = "nope"\n'
+                     '[steps.glass_transition]\ninputs = ["t"]\n')
+    r = cli("run", scene, "--plan")
+    assert r.code == 2 and "no reader named 'nope'" in r.err
+
+
+def test_progress_from_inside_a_step(tmp_path):
+    """An analysis says how far it is through Inputs.say; outside a terminal each message is a line."""
+    import io
+
+    from labfric.runner import Progress
+
+    stream = io.StringIO()
+    bar = Progress(2, True, stream=stream)
+    bar.step("hysteresis")
+    bar.say("speed 1 of 4")
+    bar.finished("hysteresis", "executed", 1.25)
+    assert stream.getvalue().splitlines() == ["labfric: hysteresis: speed 1 of 4",
+                                              "labfric: [1/2] hysteresis: executed (1.2 s)"]

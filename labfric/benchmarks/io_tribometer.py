@@ -8,7 +8,7 @@ process while it reads the file once (Linux ``VmHWM``, reset just before the rea
 ``tracemalloc`` does not see the buffers pandas' C parser allocates), next to the size of what the reader returns. A 10 MB file
 cut into 2000 segments (LabVIEW's Write To Measurement File called in a loop writes one segment
 header per call) shows the cost of segments; a plain per-line Python parser on the 1 MB file
-is the baseline the C parser replaces. ``run(quick=True)`` does only the 1 and 10 MB files.
+is the baseline the C parser replaces. ``run(quick=True)`` does only the 1 and 10 MB files of one segment, each read once.
 """
 
 from __future__ import annotations
@@ -171,7 +171,8 @@ def run(quick: bool = False) -> list[Table]:
     from labfric.instruments.tribometer import TribometerReader
 
     reader = TribometerReader()
-    sizes = [(1, 1), (10, 1), (10, 2000)] + ([] if quick else [(100, 1)])
+    # quick: the 1 and 10 MB files, read once (the segment and 100 MB rows take half a minute)
+    sizes = [(1, 1), (10, 1)] + ([] if quick else [(10, 2000), (100, 1)])
     table = Table(
         title="Tribometer reader: LabVIEW .lvm (German locale) read time and memory",
         columns=["file_MB", "segments", "rows", "read_s", "MB_per_s", "peak_rss_growth_MB",
@@ -190,7 +191,7 @@ def run(quick: bool = False) -> list[Table]:
                     raise AssertionError(f"read {m.n_rows} rows of {rows}")
                 return m
 
-            seconds = _best_time(read, repeat=3 if size_mb <= 10 else 1)
+            seconds = _best_time(read, repeat=1 if quick or size_mb > 10 else 3)
             peak, result = _peak_memory(path)
             table.add(round(file_mb, 2), segments, rows, seconds, file_mb / seconds, peak, result,
                       None if peak is None else peak / file_mb)

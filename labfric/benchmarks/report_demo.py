@@ -1,0 +1,89 @@
+"""Writing the demo's report: the first run, a fully cached rerun, and a rerun after one change.
+
+The demo scene (``sample_data/scene.toml``, copied to a temporary folder so that nothing bundled is
+touched) is run three times into one output folder: first from an empty store, then unchanged
+(every step and every report section from the store), then with one parameter of one step
+changed (``wilhelmy``'s ``trim``), which must recompute and redraw that step alone. Quick mode
+leaves out the granite hysteresis step (40 s of solver time, no report cost of note).
+
+The cached rerun is also timed as a separate ``labfric run`` process, imports included: that is
+what a user waits for.
+"""
+
+from __future__ import annotations
+
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+from pathlib import Path
+
+from labfric.bench import Table
+
+CACHED_RERUN_TARGET_S = 3.0
+REPORT_WRITING_TARGET_S = 5.0
+
+
+def _run(reg, scene: Path, out: Path, only):
+    from labfric.runner import run_scene
+
+    outcome = run_scene(reg, scene, out=str(out), only=only, progress=False)
+    t, r = outcome.timing, outcome.report_stats
+    return outcome, [len(outcome.executed), len(outcome.cached), t["steps_s"], r.get("report_html_s", 0.0),
+                     r.get("sections_rendered", 0), r.get("sections_from_cache", 0), r.get("workbook_s", 0.0),
+                     t["report_s"], t["total_s"]]
+
+
+def run(quick: bool = False) -> list[Table]:
+    from labfric.registry import build_registry
+    from labfric.sample import sample_dir
+    from labfric.scene import load_scene
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reg = build_registry()
+    table = Table(f"Report of the demo scene{' (quick: without the granite hysteresis step)' if quick else ''}: "
+                  "first run, cached rerun, one change",
+                  ["run", "computed", "from_store", "steps_s", "report_html_s", "sections_drawn",
+                   "sections_cached", "workbook_s", "writing_s", "total_s"])
+    with tempfile.TemporaryDirectory(prefix="labfric-bench-report-") as tmp:
+        data = Path(tmp) / "sample_data"
+        shutil.copytree(sample_dir(), data, ignore=shutil.ignore_patterns("__pycache__", "*.py"))
+        scene = data / "scene.toml"
+        out = Path(tmp) / "out"
+        only = [name for name in load_scene(scene).steps if name != "hysteresis_granite"] if quick else None
+        _, first = _run(reg, scene, out, only)
+        table.add("first run", *first)
+        _, cached = _run(reg, scene, out, only)
+        table.add("cached rerun", *cached)
+        text = scene.read_text(encoding="utf-8")
+        scene.write_text(text.replace('[steps.wilhelmy]\ninputs = ["dcat"]',
+                                      '[steps.wilhelmy]\ninputs = ["dcat"]\nparams = { trim = 0.16 }'),
+                         encoding="utf-8")
+        changed_outcome, changed = _run(reg, scene, out, only)
+        table.add("one change (wilhelmy trim)", *changed)
+        scene.write_text(text, encoding="utf-8")
+        args = [sys.executable, "-m", "labfric.cli", "run", str(scene), "--out", str(out)]
+        if only:
+            args += ["--only", *only]
+        _run(reg, scene, out, only)  # back to the unchanged scene, every section cached
+        t0 = time.perf_counter()
+        proc = subprocess.run(args, capture_output=True, text=True)
+        process_s = time.perf_counter() - t0
+    writing_first = first[-2]
+    table.notes.append("writing_s: report.html and results.xlsx together; total_s: the run in this process "
+                       "(plan, steps, writing; imports excluded)")
+    table.notes.append(f"cached rerun as its own 'labfric run' process, imports included: {process_s:.2f} s"
+                       + ("" if proc.returncode == 0 else f" (exit code {proc.returncode})"))
+    table.notes.append("timings on a shared machine vary by a factor of two; the cached/first ratio is steadier: "
+                       f"{cached[-1] / first[-1]:.3f}")
+    table.target(f"cached rerun under {CACHED_RERUN_TARGET_S:g} s (own process)", process_s < CACHED_RERUN_TARGET_S,
+                 f"{process_s:.2f} s")
+    table.target(f"first run's report writing under {REPORT_WRITING_TARGET_S:g} s", writing_first < REPORT_WRITING_TARGET_S,
+                 f"{writing_first:.1f} s")
+    table.target("one change draws only the changed step's sections",
+                 changed_outcome.executed == ["wilhelmy"] and changed[4] == 1,
+                 f"computed {', '.join(changed_outcome.executed) or 'nothing'}, {changed[4]} section(s) drawn")
+    return [table]
