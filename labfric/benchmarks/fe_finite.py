@@ -75,8 +75,12 @@ def thesis_table(quick: bool = False) -> Table:
     table.notes.append("linear: labfric.contact.fe (small strain, same relaxed modulus 2 C10, same mesh and steps)")
     table.notes.append("tensile_share_max: the largest tensile nodal contact force admitted at a step (share of the "
                        "load; the P2 node-to-surface artefact at the contact edges, see contact_fe_finite)")
-    table.notes.append("target (issue 6): 2 % in < 60 s; meshes coarser than 32 elements per period do not "
-                       "resolve the contact (about 3 elements wide) and the contact Newton fails there")
+    table.notes.append("meshes coarser than 32 elements per period do not resolve the contact (about 3 elements "
+                       "wide) and the contact Newton fails there")
+    # the finest rung is the reference of change_vs_finest, so the target is read off the rungs below it
+    table.target("converged to 2 % (change against the finest mesh) in under 60 s",
+                 any(r[7] < 0.02 and r[3] < 60 for r in table.rows[:-1]) if len(table.rows) > 1 else None,
+                 ", ".join(f"{r[0]} el.: {r[7]:.2%} in {r[3]:.0f} s" for r in table.rows))
     return table
 
 
@@ -145,4 +149,5 @@ def small_strain_table(quick: bool = False) -> Table:
 
 
 def run(quick: bool = False) -> list[Table]:
-    return [thesis_table(quick), static_table(quick), small_strain_table(quick)]
+    # the finite-strain thesis ladder takes over ten minutes: never in quick mode
+    return ([] if quick else [thesis_table(quick)]) + [static_table(quick), small_strain_table(quick)]

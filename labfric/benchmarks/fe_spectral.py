@@ -69,7 +69,10 @@ def ladder_table(quick: bool = False) -> Table:
                   float(balance), max(s.outer_iterations for s in states))
     table.notes.append(f"reference: {n_ref} points, iteration tolerance 1e-9, computed in {t_ref:.1f} s; "
                        f"mu from {mu_ref.min():.4f} to {mu_ref.max():.4f}")
-    table.notes.append("target: 13 speeds at 4096 points in < 2 s with mu within 1 % of the reference")
+    at_4096 = [r for r in table.rows if r[0] == 4096]
+    table.target("13 speeds at 4096 points in under 2 s with mu within 1 % of the reference",
+                 bool(at_4096) and at_4096[0][1] < 2 and at_4096[0][3] < 0.01,
+                 f"{at_4096[0][1]:.2f} s, {at_4096[0][3]:.2%}" if at_4096 else "not run")
     return table
 
 

@@ -5,14 +5,14 @@ ladder: P2 elements per substrate period and time steps per period lambda / v).
 
 1. Full contact on a small-amplitude sinusoid, standard linear solid, 5 speeds through the
    tan(delta) peak, a periodic block of height 1/k: error against the closed form
-   mu = k h^2 Im K / (2 p0), K = 2 G* k / S(kH, 1/2) (issue 6 target: 1 % in < 20 s).
+   mu = k h^2 Im K / (2 p0), K = 2 G* k / S(kH, 1/2) (target: 1 % in < 20 s).
 2. Convergence order at the loss peak of that case: elements at a fine time step, and time
    steps on a fine mesh (observed order log2(e_n / e_2n)).
 3. Partial contact, SLS (tau = 1 s) at the speed of the largest loss: error against the spectral
    method's steady state (4096 points), energy balance (dissipation from the Prony arms against
    the work of the tangential force).
 4. The thesis case: H-CB40 (Table 18), multi-indenter, 0.26 MPa, 10 mm block, v = 1 cm/s: error
-   against the spectral method (16384 points) (issue 6 target: 2 % in < 60 s).
+   against the spectral method (16384 points) (target: 2 % in < 60 s).
 5. The same across 1e-4..1 m/s at 48 and 96 elements per period.
 6. A finite block (3 periods long, H-CB40, multi-indenter, 0.26 MPa): the split of the dissipation
    into leading, middle and trailing thirds at a low and a high speed (thesis Figures 137-143).
@@ -74,7 +74,9 @@ def full_contact_table(quick: bool = False) -> Table:
         table.add(elements, steps, states[0].n_dofs, elapsed, error, max(s.energy_balance for s in states),
                   max(s.periods for s in states))
     table.notes.append("closed form mu = k h^2 Im K/(2 p0), K = 2 G* k / S(kH), Carbone & Mangialardi (2008)")
-    table.notes.append("target (issue 6): the 5 speeds at 1 % in < 20 s")
+    table.target("the 5 speeds within 1 % in under 20 s",
+                 any(r[4] < 0.01 and r[3] < 20 for r in table.rows),
+                 ", ".join(f"{r[0]} el.: {r[4]:.2%} in {r[3]:.1f} s" for r in table.rows))
     return table
 
 
@@ -144,7 +146,8 @@ def thesis_table(quick: bool = False) -> Table:
     table = Table("hysteresis FE: H-CB40 on the multi-indenter, 0.26 MPa, 10 mm block, v = 1 cm/s",
                   ["elements_per_period", "steps_per_period", "dofs", "time_s", "mu_rel_error", "area_rel_error",
                    "indentation_rel_error", "energy_balance", "periods"])
-    ladder = (32, 48, 64) if quick else (32, 48, 64, 96)
+    # quick: the coarsest mesh that resolves the contact, the one the target is about
+    ladder = (32,) if quick else (32, 48, 64, 96)
     for elements in ladder:
         state = solve_fe_sliding(profile, block, p0, v, FEResolution(elements, 4 * elements))
         table.add(elements, 4 * elements, state.n_dofs, state.wall_time_s, abs(state.mu / reference.mu - 1),
@@ -153,7 +156,10 @@ def thesis_table(quick: bool = False) -> Table:
                   state.periods)
     table.notes.append(f"spectral reference (16384 points): mu = {reference.mu:.5f}, contact fraction "
                        f"{reference.contact_fraction:.4f}, indentation {reference.indentation_mean_m * 1e6:.2f} um")
-    table.notes.append("target (issue 6): 2 % in < 60 s; for scale, felupe: 15.9 s for one speed at 5 % (Hunter case)")
+    table.notes.append("for scale, felupe: 15.9 s for one speed at 5 % (Hunter case)")
+    table.target("mu within 2 % of the spectral reference in under 60 s",
+                 any(r[4] < 0.02 and r[3] < 60 for r in table.rows),
+                 ", ".join(f"{r[0]} el.: {r[4]:.2%} in {r[3]:.1f} s" for r in table.rows))
     return table
 
 
@@ -230,5 +236,11 @@ def edge_table(quick: bool = False) -> Table:
 
 
 def run(quick: bool = False) -> list[Table]:
-    return [full_contact_table(quick), order_table(quick), partial_contact_table(quick), thesis_table(quick),
-            thesis_speeds_table(quick), finite_block_table(quick), edge_table(quick)]
+    # quick (under two minutes for every suite together): the accuracy/speed tables with their
+    # targets, on their smallest ladders; the speed sweep and the edge study (a minute of solver
+    # time, no target) run in the full suite only
+    tables = [full_contact_table(quick), order_table(quick), partial_contact_table(quick), thesis_table(quick),
+              finite_block_table(quick)]
+    if not quick:
+        tables += [thesis_speeds_table(quick), edge_table(quick)]
+    return tables

@@ -4,7 +4,8 @@ The demo scene (``sample_data/scene.toml``, copied to a temporary folder so that
 touched) is run three times into one output folder: first from an empty store, then unchanged
 (every step and every report section from the store), then with one parameter of one step
 changed (``wilhelmy``'s ``trim``), which must recompute and redraw that step alone. Quick mode
-leaves out the granite hysteresis step (40 s of solver time, no report cost of note).
+runs a part of the scene (Tg, mastering, Prony, Yeoh, hysteresis on the multi-indenter, Wilhelmy
+and the files they read), so that every suite's quick mode together stays under two minutes.
 
 The cached rerun is also timed as a separate ``labfric run`` process, imports included: that is
 what a user waits for.
@@ -23,6 +24,7 @@ from pathlib import Path
 from labfric.bench import Table
 
 CACHED_RERUN_TARGET_S = 3.0
+QUICK_STEPS = ["glass_transition", "hyperelastic", "hysteresis", "wilhelmy"]  # + mastering, prony
 REPORT_WRITING_TARGET_S = 5.0
 
 
@@ -39,12 +41,11 @@ def _run(reg, scene: Path, out: Path, only):
 def run(quick: bool = False) -> list[Table]:
     from labfric.registry import build_registry
     from labfric.sample import sample_dir
-    from labfric.scene import load_scene
 
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         reg = build_registry()
-    table = Table(f"Report of the demo scene{' (quick: without the granite hysteresis step)' if quick else ''}: "
+    table = Table(f"Report of the demo scene{' (quick: Tg, mastering, Prony, Yeoh, hysteresis, Wilhelmy)' if quick else ''}: "
                   "first run, cached rerun, one change",
                   ["run", "computed", "from_store", "steps_s", "report_html_s", "sections_drawn",
                    "sections_cached", "workbook_s", "writing_s", "total_s"])
@@ -53,7 +54,7 @@ def run(quick: bool = False) -> list[Table]:
         shutil.copytree(sample_dir(), data, ignore=shutil.ignore_patterns("__pycache__", "*.py"))
         scene = data / "scene.toml"
         out = Path(tmp) / "out"
-        only = [name for name in load_scene(scene).steps if name != "hysteresis_granite"] if quick else None
+        only = QUICK_STEPS if quick else None
         _, first = _run(reg, scene, out, only)
         table.add("first run", *first)
         _, cached = _run(reg, scene, out, only)
@@ -69,13 +70,19 @@ def run(quick: bool = False) -> list[Table]:
         if only:
             args += ["--only", *only]
         _run(reg, scene, out, only)  # back to the unchanged scene, every section cached
+        import resource
+
+        cpu0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.perf_counter()
         proc = subprocess.run(args, capture_output=True, text=True)
         process_s = time.perf_counter() - t0
+        cpu1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        process_cpu_s = (cpu1.ru_utime - cpu0.ru_utime) + (cpu1.ru_stime - cpu0.ru_stime)
     writing_first = first[-2]
     table.notes.append("writing_s: report.html and results.xlsx together; total_s: the run in this process "
                        "(plan, steps, writing; imports excluded)")
-    table.notes.append(f"cached rerun as its own 'labfric run' process, imports included: {process_s:.2f} s"
+    table.notes.append(f"cached rerun as its own 'labfric run' process, imports included: {process_s:.2f} s wall, "
+                       f"{process_cpu_s:.2f} s CPU"
                        + ("" if proc.returncode == 0 else f" (exit code {proc.returncode})"))
     table.notes.append("timings on a shared machine vary by a factor of two; the cached/first ratio is steadier: "
                        f"{cached[-1] / first[-1]:.3f}")

@@ -115,8 +115,10 @@ def run(quick: bool = False) -> list[Table]:
         table.add(compound, "+".join(m[:2] for m in modes), noise, 1e3 * seconds,
                   100 * (d["C10_Pa"] / C["C10"] - 1), 100 * (d["C20_Pa"] / C["C20"] - 1),
                   100 * (d["C30_Pa"] / C["C30"] - 1), 100 * worst)
-    table.notes.append("target: C10 within 1 %, stress within 0.5 % over the fitted range, under 50 ms "
-                       "(three modes, H-CB40)")
+    three = [r for r in table.rows if r[0] == "H-CB40" and r[1].count("+") == 2]
+    table.target("three modes, H-CB40: C10 within 1 %, stress within 0.5 % over the fitted range, under 50 ms",
+                 all(abs(r[4]) < 1 and r[7] < 0.5 and r[3] < 50 for r in three) if three else None,
+                 "; ".join(f"noise {r[2]}: C10 {r[4]:+.2f} %, stress {r[7]:.2f} %, {r[3]:.0f} ms" for r in three))
     table.notes.append("noise: gaussian, times the step's peak stress; hysteresis +/-8 % of the peak stress, "
                        "Mullins: first cycle 15 % softer, 5th cycle 0.04 % softer than the truth")
     return [table]

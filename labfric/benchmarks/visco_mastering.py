@@ -128,9 +128,17 @@ def synthetic_table(quick: bool) -> Table:
                       rows[int(np.argmin([r[0] for r in rows]))][1], C1, _pct(C1, TRUTH["C1"]), C2,
                       _pct(C2, TRUTH["C2"]), mean(4), max(r[5] for r in rows), mean(6), mean(7), mean(8),
                       int(round(mean(9))))
+    # the targets, for the method the task is about (WLF and Arrhenius in the solve, Arrhenius truth)
+    target_rows = [r for r in table.rows if r[0] == "Arrhenius" and r[1] == "WLF + Arrhenius b_T', b_T''"]
+    for r in target_rows:
+        table.target("WLF + Arrhenius: C1, C2 within 1 %, a_T rms < 0.01 decades, E_a within 5 %, under 0.15 s",
+                     abs(r[5]) < 1 and abs(r[7]) < 1 and r[8] < 0.01 and all(e is not None and abs(e) < 5
+                                                                          for e in (r[10], r[11])) and r[2] < 0.15,
+                     f"C1 {r[5]:+.2f} %, C2 {r[7]:+.2f} %, a_T {r[8]:.4f} dec, E_a {r[10]:+.1f}/{r[11]:+.1f} %, "
+                     f"{r[2]:.3f} s")
     table.notes += [
-        "targets (issue 4): C1, C2 within 1 %, aT rms < 0.01 decades, E_a within 5 %, < 0.15 s",
-        "reference, quoted from the issue (not run here): RepTate aT 0.006 dec rms in 0.15 s, but with "
+        "targets: C1, C2 within 1 %, aT rms < 0.01 decades, E_a within 5 %, < 0.15 s",
+        "reference, quoted from the task (not run here): RepTate aT 0.006 dec rms in 0.15 s, but with "
         "one vertical shift for G' and G'' C1 = 9.06 instead of 5.61 when b_T' != b_T''; "
         "mastercurves 0.2.3 aT 0.024 dec rms in 2 s",
         "free a_T: the two coldest isotherms have no overlap; their a_T come from power-law "

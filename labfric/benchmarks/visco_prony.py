@@ -62,7 +62,10 @@ def run(quick: bool = False) -> list[Table]:
                 fits.add(compound, noise, label, fit.n_terms, 1e3 * seconds,
                          *_errors(fit.series.storage(w), truth.storage(w)),
                          *_errors(fit.series.loss(w), truth.loss(w)))
-    fits.notes.append("target (H-CB40, 25 terms, noise 0): mean < 0.2 %, max < 1 % on G' and G'', under 50 ms")
+    best = [r for r in fits.rows if r[0] == "H-CB40" and r[1] == 0.0 and r[3] == 25]
+    fits.target("H-CB40, 25 terms, noise 0: mean < 0.2 %, max < 1 % on G' and G'', under 50 ms",
+                any(r[5] < 0.2 and r[6] < 1 and r[7] < 0.2 and r[8] < 1 and r[4] < 50 for r in best) if best else None,
+                "; ".join(f"{r[2]}: {r[5]:.2f}/{r[6]:.2f} %, {r[7]:.2f}/{r[8]:.2f} %, {r[4]:.0f} ms" for r in best))
     fits.notes.append("reported in the task brief, not measured here: RepTate 0.21 %/0.43 % mean (max 0.8 %/2 %) "
                       "in 1.2 s; pyvisco's default off by 44 % on G''")
     fits.notes.append("noise: multiplicative gaussian on the data; errors against the noise-free truth")
@@ -86,7 +89,10 @@ def run(quick: bool = False) -> list[Table]:
                           "G'" if name == "storage" else "G''",
                           *_errors(evaluate(name, w_window, fit.series),
                                    truth.storage(w_window) if name == "storage" else truth.loss(w_window)))
-    inter.notes.append("target: interconverted G(t) and G', G'' within 2 % max over the data window (noise 0)")
+    clean = [r for r in inter.rows if r[1] == 0.0]
+    inter.target("interconverted G(t) and G', G'' within 2 % max over the data window (noise 0)",
+                 all(r[7] < 2 for r in clean) if clean else None,
+                 f"worst {max(r[7] for r in clean):.2f} %" if clean else "not run")
     inter.notes.append("reported in the task brief, not measured here: time-domain fit converted to G', G'' "
                        "off by up to 92 % (pyvisco) and 1206 % (RepTate)")
     inter.notes.append("G'' from G(t) is ill-conditioned where tan(delta) is small (low frequencies): "
