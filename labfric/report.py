@@ -430,13 +430,22 @@ def _value_cell(row: HeadlineRow) -> str:
 
 
 def _context_table(view: RunView) -> str:
+    """Compound, substrate and conditions, one line each: 'temperature 20 °C; pressure 2.6e+05 Pa'."""
+    from labfric.headline import unit_of_key
+
+    def item(key: str, value: Any) -> str:
+        shown = ", ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in value) if isinstance(value, list) \
+            else (f"{value:g}" if isinstance(value, float) else str(value))
+        if key == "name":
+            return shown
+        label, unit = unit_of_key(key)
+        return f"{label.replace('_', ' ')} {shown}{(' ' + unit) if unit else ''}"
+
     rows = []
     for label, table in (("compound", view.material), ("substrate", view.substrate), ("conditions", view.conditions)):
         if not table:
             continue
-        text = "; ".join(f"{words(k) if k != 'name' else ''}{' ' if k != 'name' else ''}"
-                         f"{', '.join(_fmt(x) for x in v) if isinstance(v, list) else _fmt(v)}".strip()
-                         for k, v in table.items())
+        text = "; ".join(item(k, v) for k, v in table.items() if not isinstance(v, dict))
         rows.append(f"<tr><th>{escape(label)}</th><td>{escape(one_unit_spelling(text))}</td></tr>")
     return f"<div class='tablewrap'><table class='meta conditions'>{''.join(rows)}</table></div>" if rows else ""
 

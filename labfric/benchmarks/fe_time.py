@@ -65,7 +65,8 @@ def full_contact_table(quick: bool = False) -> Table:
     table = Table("hysteresis FE: full contact on a sinusoid, SLS, 5 speeds through the loss peak, layer kH = 1",
                   ["elements_per_period", "steps_per_period", "dofs", "time_s", "mu_max_rel_error",
                    "energy_balance_max", "max_periods"])
-    ladder = ((8, 32), (16, 64), (32, 128)) if quick else ((8, 32), (16, 64), (32, 128), (64, 256))
+    # quick: the rungs up to the first that meets the target (the 32-element rung alone takes ~15 s)
+    ladder = ((8, 32), (16, 64)) if quick else ((8, 32), (16, 64), (32, 128), (64, 256))
     for elements, steps in ladder:
         t0 = time.perf_counter()
         states = [solve_fe_sliding(profile, block, P0, v, FEResolution(elements, steps)) for v in speeds]
