@@ -373,9 +373,10 @@ def resolve_key(store, s: "AnalysisStep", keys: dict[str, str]) -> tuple[str, bo
     with this base key (known=True), else the key over every upstream result (known=False).
     ``keys``: step name -> the final key of each step resolved so far."""
     upstream = {r: keys.get(st, "") for r, st in s.upstream.items()}
-    record = store._payload(_deps_key(s.base_key)) if store is not None else None
-    if record is not None and set(record.get("used", [])) <= set(upstream):
-        return exact_key(s.base_key, {r: upstream[r] for r in record["used"]}), True
+    record = store.get_result(_deps_key(s.base_key)) if store is not None else None
+    used = record.data.get("used") if record is not None else None
+    if isinstance(used, list) and set(used) <= set(upstream):
+        return exact_key(s.base_key, {r: upstream[r] for r in used}), True
     return exact_key(s.base_key, upstream), False
 
 
@@ -650,7 +651,9 @@ def _run_analysis(store, s: AnalysisStep, scene, outcome: Outcome, keys: dict[st
     if keys is not None:
         s.key = exact_key(s.base_key, {r: keys.get(s.upstream[r], "") for r in used})
     result.info["used_results"] = used
-    store._put(_deps_key(s.base_key), "uses", s.name, s.analysis.name, str(s.analysis.version), {"used": used})
+    # which results it read, under its base key: the next plan computes the exact key from it
+    store.put_result(_deps_key(s.base_key), s.name, s.analysis.name, s.analysis.version,
+                     Result(data={"used": used}))
     store.put_result(s.key, s.name, s.analysis.name, s.analysis.version, result)
     outcome.results[s.name] = result
     outcome.executed.append(s.name)
