@@ -175,7 +175,9 @@ def default_headline(data: dict) -> tuple[Headline, ...]:
 def headline_rows(analysis, result) -> list[HeadlineRow]:
     """The headline of one result, ready to show (missing fields are left out, not guessed)."""
     declared = tuple(getattr(analysis, "headline", ()) or ()) if analysis is not None else ()
-    specs = [Headline(h) if isinstance(h, str) else h for h in declared] or list(default_headline(result.data))
+    # a declaration may be a Headline, a plain path, or a dict of Headline's fields
+    specs = [Headline(h) if isinstance(h, str) else Headline(**h) if isinstance(h, dict) else h
+             for h in declared] or list(default_headline(result.data))
     rows = []
     for h in specs:
         points = [p for p in _points(result.data, h) if p.value is not None]

@@ -75,7 +75,6 @@ import numpy as np
 from labfric import hookimpl
 from labfric.analysis import Analysis, Parameter, ReportSection, Result
 from labfric.errors import InputError
-from labfric.headline import Headline
 
 VERSION = "3"
 DEFAULT_SPEEDS_M_S = [float(v) for v in np.logspace(-4.0, 0.0, 13)]
@@ -972,8 +971,8 @@ ANALYSIS = Analysis(
     report=report_hysteresis,
     # the material may come from the scene's material name when there is no prony result
     scene_keys=("material",),
-    headline=(Headline("mu_hys", "µ_hys", "", over="speeds_m_s"),
-              Headline("contact_area_fraction", "contact area fraction", "", over="speeds_m_s")),
+    headline=({"path": "mu_hys", "label": "µ_hys", "unit": "", "over": "speeds_m_s"},
+              {"path": "contact_area_fraction", "label": "contact area fraction", "unit": "", "over": "speeds_m_s"}),
 )
 
 
