@@ -236,11 +236,13 @@ def cmd_read(args) -> int:
             # kind; the columns are the union of the kinds' canonical columns
             parts = []
             for i, m in enumerate(measurements):
+                # after the canonical columns, which stay first as for one kind
                 part = m.data.copy()
-                part.insert(0, "kind", m.kind)
-                part.insert(0, "measurement", i)
+                part["measurement"] = i
+                part["kind"] = m.kind
                 parts.append(part)
             table = pd.concat(parts, ignore_index=True)
+            table = table[[c for c in table.columns if c not in ("measurement", "kind")] + ["measurement", "kind"]]
         else:
             table = pd.concat([m.data for m in measurements], ignore_index=True)
         with atomic_path(args.csv) as tmp:

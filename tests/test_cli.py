@@ -188,7 +188,7 @@ def test_read_csv_keeps_kinds_apart(cli, samples, tmp_path):
     kinds = {m["kind"] for m in cli("read", samples / "ares_trios_text_sweeps.txt", "--json").json()}
     table = pd.read_csv(out)
     if len(kinds) > 1:
-        assert list(table.columns[:2]) == ["measurement", "kind"]
+        assert list(table.columns[-2:]) == ["measurement", "kind"]
         assert set(table["kind"]) == kinds
         n_rows = [m["n_rows"] for m in cli("read", samples / "ares_trios_text_sweeps.txt", "--json").json()]
         assert table.groupby("measurement").size().tolist() == n_rows
