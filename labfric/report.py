@@ -167,6 +167,8 @@ def view_of_results_json(path: Path, reg) -> RunView:
         raise InputError("not the results.json of a scene run (no 'plan' and 'results')", path)
     keys = obj.get("keys", {})
     store_file = Path(obj["store"]) if obj.get("store") else None
+    if store_file is not None and not store_file.is_file() and (path.parent / store_file.name).is_file():
+        store_file = path.parent / store_file.name  # a relative store path of a run made elsewhere
     store = None
     if store_file is not None and store_file.is_file():
         try:

@@ -680,7 +680,7 @@ def _results_json(scene, plan: Plan, outcome: Outcome, keys: dict[str, str]) -> 
         "executed_reads": outcome.executed_reads,
         "cached_reads": outcome.cached_reads,
         "failed_steps": [{"step": k, "error": v} for k, v in outcome.failed.items()],
-        "store": str(outcome.store_path) if outcome.store_path else None,
+        "store": str(Path(outcome.store_path).resolve()) if outcome.store_path else None,
         "keys": keys,
         "inputs": inputs,
         "results": {name: r.to_json() for name, r in outcome.results.items()},
