@@ -543,7 +543,7 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
     store = ResultStore(store_file)
     bar = Progress(len(plan.steps), progress)
     keys = {}
-    t_steps = time.perf_counter()
+    t_steps, cpu_steps = time.perf_counter(), time.process_time()
     try:
         for s in plan.steps:
             bar.step(s.name)
@@ -557,13 +557,16 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
             outcome.seconds[s.name] = time.perf_counter() - t0
             bar.finished(s.name, outcome.status.get(s.name, ""), outcome.seconds[s.name])
         outcome.timing["steps_s"] = time.perf_counter() - t_steps
+        outcome.timing["steps_cpu_s"] = time.process_time() - cpu_steps  # this process only (not solver workers)
         outcome.results_json = _results_json(scene, plan, outcome, keys)
         from labfric.report import write_scene_outputs
 
-        t_report = time.perf_counter()
+        t_report, cpu_report = time.perf_counter(), time.process_time()
         bar.step("")
         outcome.written = write_scene_outputs(out_dir, scene, outcome, reg, report=report, progress=bar.say)
         outcome.timing["report_s"] = time.perf_counter() - t_report
+        # CPU time too: on a shared machine the wall time says more about the neighbours
+        outcome.timing["report_cpu_s"] = time.process_time() - cpu_report
     finally:
         bar.close()
         store.close()
@@ -579,7 +582,8 @@ def timing_line(outcome: Outcome) -> str:
     line = (f"timing: total {t.get('total_s', 0):.1f} s; plan {t.get('setup_s', 0):.1f} s; "
             f"steps {t.get('steps_s', 0):.1f} s ({len(outcome.executed)} computed, {len(outcome.cached)} from the store)")
     if r:
-        line += (f"; report {t.get('report_s', 0):.1f} s: html {r.get('report_html_s', 0):.1f} s "
+        line += (f"; report {t.get('report_s', 0):.1f} s (CPU {t.get('report_cpu_s', 0):.1f} s): "
+                 f"html {r.get('report_html_s', 0):.1f} s "
                  f"({r.get('sections_rendered', 0)} sections drawn, {r.get('sections_from_cache', 0)} from cache), "
                  f"workbook {r.get('workbook_s', 0):.1f} s{' (from cache)' if r.get('workbook_from_cache') else ''}")
     return line
