@@ -183,6 +183,10 @@ def test_report_command_rebuilds_from_the_store_without_drawing(demo_out, tmp_pa
 def test_report_command_without_the_store_uses_the_json(demo_out, tmp_path, cli):
     res = _results(demo_out)
     res["store"] = str(tmp_path / "gone.sqlite")
+    # two steps are enough to show the JSON path (drawing all from JSON alone takes half a minute)
+    keep = ("glass_transition", "mastering")
+    res["plan"] = [s for s in res["plan"] if s in keep]
+    res["results"] = {k: v for k, v in res["results"].items() if k in keep}
     src = tmp_path / "results.json"
     src.write_text(json.dumps(res))
     r = cli("report", src)
