@@ -125,6 +125,14 @@ class Inputs:
     scene: dict[str, Any] = field(default_factory=dict)
     #: plain CSV tables given on the command line that no reader claims (name -> DataFrame)
     tables: dict[str, Any] = field(default_factory=dict)
+    #: where a long analysis says how far it is (``say("speed 2 of 4")``); None outside a run
+    progress: Callable[[str], None] | None = None
+
+    def say(self, message: str) -> None:
+        """Report progress from inside a long step (speeds done of total, FE periods, a ladder
+        rung): shown on the terminal's status line, or as a line on stderr in a log."""
+        if self.progress is not None:
+            self.progress(message)
 
     def of_kind(self, *kinds: str) -> list:
         """The measurements whose kind is one of ``kinds`` (prefixes such as 'dma.' match too)."""
@@ -143,6 +151,10 @@ class Analysis:
     key '<result>@<step>' of ``Inputs.results`` (e.g. all ``adhesion`` steps of a scene).
     ``provides``: the name of the result (defaults to the analysis name).
     ``version``: change it when the numbers would change; it is part of the cache key.
+    ``headline``: its key results (``labfric.headline.Headline``, a dict of its fields, or a
+    plain path such as 'wlf.C1'), shown first by the report's summary, ``labfric analyze`` and the workbook's
+    summary sheet; empty = its top-level scalar numbers.
+    ``captions``: words for figure ids ('tan_delta_peak' -> 'tan δ against temperature ...').
     """
 
     name: str
@@ -160,6 +172,9 @@ class Analysis:
     report: Callable[[Result], ReportSection | list[ReportSection] | None] | None = None
     #: scene tables the function reads directly (e.g. ('material',)): part of the cache key
     scene_keys: tuple[str, ...] = ()
+    headline: tuple[Any, ...] = ()
+    #: figure id (a key of ``plot(result)``) -> its caption in words, for the report
+    captions: dict[str, str] = field(default_factory=dict)
 
     def __post_init__(self):
         if not self.provides:

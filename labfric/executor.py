@@ -100,6 +100,7 @@ class Answer:
     value: Any = None            # list[Measurement] (read) or Result (analysis)
     error: str = ""              # the one-line message when not ok
     seconds: float = 0.0
+    used_results: tuple[str, ...] = ()   # the upstream results the analysis read (its exact key)
 
 
 # --- the worker side -----------------------------------------------------------------------------
@@ -132,17 +133,19 @@ def _registry(spec: PluginSpec):
     return reg
 
 
-def compute(job: Job) -> Answer:
-    """Run one job; user errors and analysis bugs come back as a message, never as an exception."""
+def compute(job: Job, say=None) -> Answer:
+    """Run one job; user errors and analysis bugs come back as a message, never as an exception.
+    ``say``: where an analysis's progress messages go (in this process only)."""
     from labfric.errors import LabfricError
 
     t0 = time.perf_counter()
+    used: tuple[str, ...] = ()
     try:
         reg = _registry(job.plugins)
         if job.kind == "read":
             value = _read(reg, job)
         else:
-            value = _analyse(reg, job)
+            value, used = _analyse(reg, job, say)
     except LabfricError as exc:
         return Answer(False, error=str(exc), seconds=time.perf_counter() - t0)
     except Exception as exc:  # an analysis bug must not lose the other steps' results
@@ -151,7 +154,7 @@ def compute(job: Job) -> Answer:
         what = job.analysis if job.kind == "analysis" else f"reader {job.reader}"
         return Answer(False, error=f"internal error in {what}: {type(exc).__name__}: {exc}",
                       seconds=time.perf_counter() - t0)
-    return Answer(True, value=value, seconds=time.perf_counter() - t0)
+    return Answer(True, value=value, seconds=time.perf_counter() - t0, used_results=used)
 
 
 def _read(reg, job: Job):
@@ -169,19 +172,65 @@ def _read(reg, job: Job):
     return measurements
 
 
-def _analyse(reg, job: Job):
+def _analyse(reg, job: Job, say=None):
+    """(result, the upstream results it read)."""
     from labfric.analysis import Inputs, Result
     from labfric.errors import LabfricError
     from labfric.measurement import jsonable
 
     analysis = reg.analysis(job.analysis)
-    result = analysis.function(Inputs(measurements=job.measurements, results=job.results, scene=job.scene),
-                               job.params)
+    results = _ReadTracking(job.results)
+    result = analysis.function(Inputs(measurements=job.measurements, results=results, scene=job.scene,
+                                      progress=say), job.params)
     if not isinstance(result, Result):
         raise LabfricError(f"analysis {analysis.name} returned {type(result).__name__}, not a Result")
     # the same plain JSON whether fresh or from the store (NaN -> None, arrays -> lists)
     result.data = jsonable(result.data)
-    return result
+    return result, tuple(sorted(results.read))
+
+
+class _ReadTracking(dict):
+    """The upstream results handed to an analysis, noting which it reads: only those take part
+    in its key. Membership (``in``) is free: which results are present is in the base key."""
+
+    def __init__(self, *args, **kwargs):
+        super().__init__(*args, **kwargs)
+        self.read: set[str] = set()
+
+    def __getitem__(self, key):
+        self.read.add(key)
+        return super().__getitem__(key)
+
+    def get(self, key, default=None):
+        if key in self:
+            self.read.add(key)
+        return super().get(key, default)
+
+    def _all(self):
+        self.read.update(super().keys())
+
+    def __iter__(self):
+        self._all()
+        return super().__iter__()
+
+    def values(self):
+        self._all()
+        return super().values()
+
+    def items(self):
+        self._all()
+        return super().items()
+
+    def copy(self):
+        self._all()
+        return dict(super().items())
+
+    def pop(self, key, *default):
+        if key in self:
+            self.read.add(key)
+        return super().pop(key, *default)
+
+
 
 
 # --- the backends --------------------------------------------------------------------------------
@@ -200,8 +249,8 @@ class SerialExecutor:
     name = "serial"
     workers = 1
 
-    def submit(self, job: Job):
-        return _Done(compute(job))
+    def submit(self, job: Job, say=None):
+        return _Done(compute(job, say))
 
     def wait_any(self, futures: list) -> list:
         return list(futures)
@@ -219,7 +268,8 @@ class PoolExecutor:
         self.workers = max(1, int(workers))
         self._pool = None
 
-    def submit(self, job: Job):
+    def submit(self, job: Job, say=None):
+        # a step's own progress messages stay in its worker process; the runner reports the step
         if self._pool is None:
             from labfric.processes import worker_pool
 
@@ -265,7 +315,7 @@ class DaskExecutor:
             raise UsageError(f"--scheduler {address}: cannot reach the Dask scheduler ({exc})") from None
         self.workers = max(1, len(self._client.scheduler_info().get("workers", {})) or workers)
 
-    def submit(self, job: Job):
+    def submit(self, job: Job, say=None):
         return self._client.submit(compute, job.portable(), pure=False)
 
     def wait_any(self, futures: list) -> list:

@@ -133,7 +133,8 @@ class AnalysisStep:
     reads: list[str]  # read step names
     upstream: dict[str, str]  # result name -> step name
     implicit: bool = False
-    key: str = ""
+    key: str = ""  # the exact key (see resolve_key); before the run, the key over every upstream result
+    base_key: str = ""  # everything but the upstream results' keys
 
 
 @dataclass
@@ -159,12 +160,22 @@ class Outcome:
     results_json: dict[str, Any] = field(default_factory=dict)
     written: list[Path] = field(default_factory=list)
     status: dict[str, str] = field(default_factory=dict)
+    seconds: dict[str, float] = field(default_factory=dict)
+    report_stats: dict[str, Any] = field(default_factory=dict)
+    timing: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def plan_errors(self) -> dict[str, str]:
+        """Read steps that cannot run: a missing input file, no reader for it, an unknown reader."""
+        return {s.name: s.error for s in self.plan.steps if isinstance(s, ReadStep) and s.error}
 
     def plan_text(self) -> str:
         lines = []
         for i, s in enumerate(self.plan.steps, start=1):
             state = self.status.get(s.name, "")
             if isinstance(s, ReadStep):
+                if s.error:
+                    state = f"error: {s.error}"
                 lines.append(f"{i:>2}. {s.name:<28} reader {s.reader} {s.reader_version}: {s.path}  [{state}]")
             else:
                 deps = ", ".join(s.reads + [f"{r}<-{st}" for r, st in s.upstream.items()]) or "-"
@@ -186,11 +197,26 @@ def plan_scene(reg, scene, only: list[str] | None = None) -> Plan:
         except UsageError as exc:
             raise InputError(f"[steps.{name}]: {exc}", scene.path) from None
 
+    known_results = sorted({e.obj.provides for e in reg.analyses.values()})
+    for name, s in steps.items():
+        analysis = analyses[name]
+        takes = list(analysis.needs) + list(analysis.uses)
+        for slot, target in s.results.items():
+            if slot not in takes:
+                what = "not a result any analysis provides" if slot not in known_results else \
+                    f"a result analysis {analysis.name} does not use"
+                raise InputError(f"[steps.{name}] results: {slot!r} is {what}; {analysis.name} takes "
+                                 f"{', '.join(takes) or 'no results'}", scene.path)
+            if target in steps and analyses[target].provides != slot:
+                raise InputError(f"[steps.{name}] results: {slot} = {target!r}, but step {target!r} provides "
+                                 f"{analyses[target].provides!r}, not {slot!r}", scene.path)
+
     def provider(step: SceneStep, result_name: str, required: bool) -> str | None:
         if result_name in step.results:
             target = step.results[result_name]
             if target not in steps:
-                raise InputError(f"[steps.{step.name}] results: no step named {target!r}", scene.path)
+                raise InputError(f"[steps.{step.name}] results: no step named {target!r} (steps: "
+                                 f"{', '.join(steps)})", scene.path)
             return target
         found = [n for n, a in analyses.items() if a.provides == result_name and n != step.name]
         if len(found) > 1:
@@ -321,16 +347,41 @@ def plan_scene(reg, scene, only: list[str] | None = None) -> Plan:
                     file_hashes[p.name] = sha256_path(candidate)
         ast = AnalysisStep(name=name, analysis=analysis, params=params, reads=[r.name for r in rsteps],
                            upstream=upstream[name], implicit=step.implicit)
-        ast.key = make_key("analysis", analysis.name, analysis.version, params, file_hashes,
-                           sorted(r.key for r in rsteps),
-                           {r: analysis_steps[s].key for r, s in sorted(ast.upstream.items())},
-                           _scene_context_key(analysis, scene))
+        # which upstream results are present is part of the base (an analysis may branch on it);
+        # their keys join only for the results the analysis actually reads (see resolve_key)
+        ast.base_key = make_key("analysis", analysis.name, analysis.version, params, file_hashes,
+                                sorted(r.key for r in rsteps), sorted(ast.upstream),
+                                _scene_context_key(analysis, scene))
+        ast.key = exact_key(ast.base_key, {r: analysis_steps[s].key for r, s in ast.upstream.items()})
         analysis_steps[name] = ast
         for r in rsteps:
             if r not in plan_steps:
                 plan_steps.append(r)
         plan_steps.append(ast)
     return Plan(steps=plan_steps, requested=requested)
+
+
+def exact_key(base_key: str, upstream_keys: dict[str, str]) -> str:
+    """A step's key: its base and the keys of the upstream results it reads."""
+    from labfric.store import make_key
+
+    return make_key("analysis-exact", base_key, dict(sorted(upstream_keys.items())))
+
+
+def _deps_key(base_key: str) -> str:
+    return "uses:" + base_key
+
+
+def resolve_key(store, s: "AnalysisStep", keys: dict[str, str]) -> tuple[str, bool]:
+    """(key, known): the exact key from the set of upstream results the step read when it last ran
+    with this base key (known=True), else the key over every upstream result (known=False).
+    ``keys``: step name -> the final key of each step resolved so far."""
+    upstream = {r: keys.get(st, "") for r, st in s.upstream.items()}
+    record = store.get_result(_deps_key(s.base_key)) if store is not None else None
+    used = record.data.get("used") if record is not None else None
+    if isinstance(used, list) and set(used) <= set(upstream):
+        return exact_key(s.base_key, {r: upstream[r] for r in used}), True
+    return exact_key(s.base_key, upstream), False
 
 
 def _scene_context_key(analysis: Analysis, scene) -> Any:
@@ -340,28 +391,79 @@ def _scene_context_key(analysis: Analysis, scene) -> Any:
     return {k: ctx.get(k) for k in keys}
 
 
-class _Progress:
-    """A one-line progress bar on stderr, shown only when stderr is a terminal."""
+class Progress:
+    """Where a run is, on stderr. On a terminal: one line redrawn in place (the step and what it
+    says of itself). Elsewhere (CI logs, batch jobs): one line per step finished, with its time,
+    and each message a long step gives about itself."""
 
-    def __init__(self, total: int, enabled: bool):
+    def __init__(self, total: int, enabled: bool, stream=None):
         self.total, self.done = total, 0
-        self.enabled = enabled and sys.stderr.isatty() and total > 0
+        self.stream = stream or sys.stderr
+        self.enabled = enabled and total >= 0
+        self.tty = self.enabled and hasattr(self.stream, "isatty") and self.stream.isatty()
+        self.label = ""
+
+    def _draw(self, text: str) -> None:
+        width = 24
+        filled = int(width * self.done / self.total) if self.total else width
+        self.stream.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} {text[:60]:<60}")
+        self.stream.flush()
 
     def step(self, label: str) -> None:
+        self.label = label
+        if self.tty:
+            self._draw(label)
+
+    def say(self, message: str) -> None:
+        """A message from inside a step ('speed 2 of 4'), or from the runner ('writing report')."""
         if not self.enabled:
             return
-        width = 24
-        filled = int(width * self.done / self.total)
-        sys.stderr.write(f"\r[{'#' * filled}{'.' * (width - filled)}] {self.done}/{self.total} {label[:40]:<40}")
-        sys.stderr.flush()
+        text = f"{self.label}: {message}" if self.label else message
+        if self.tty:
+            self._draw(text)
+        else:
+            self.stream.write(f"labfric: {text}\n")
+            self.stream.flush()
 
-    def advance(self) -> None:
+    def finished(self, name: str, status: str, seconds: float) -> None:
         self.done += 1
+        if self.enabled and not self.tty:
+            self.stream.write(f"labfric: [{self.done}/{self.total}] {name}: {status} ({seconds:.1f} s)\n")
+            self.stream.flush()
 
     def close(self) -> None:
-        if self.enabled:
-            sys.stderr.write("\r" + " " * 80 + "\r")
-            sys.stderr.flush()
+        if self.tty:
+            self.stream.write("\r" + " " * 96 + "\r")
+            self.stream.flush()
+
+
+def check_output_dir(out_dir: Path, files: tuple[str, ...] = (), what: str = "--out") -> None:
+    """UsageError before any computation if the outputs cannot be written: ``out_dir`` is a file
+    or lies under one, cannot be created or written, or one of ``files`` in it is a folder."""
+    import os
+    import tempfile
+
+    out_dir = Path(out_dir)
+    if out_dir.exists() and not out_dir.is_dir():
+        raise UsageError(f"{what} {out_dir}: is a file, not a folder")
+    existing = out_dir
+    while not existing.exists():
+        if existing.parent == existing:
+            break
+        existing = existing.parent
+    if existing.exists() and not existing.is_dir():
+        raise UsageError(f"{what} {out_dir}: {existing} is a file, so no folder can be made under it")
+    for name in files:
+        target = out_dir / name
+        if target.is_dir():
+            raise UsageError(f"{what} {out_dir}: {target} is a folder; it must be free for the output file {name}")
+    # a real probe: permission bits say nothing for root or on a read-only filesystem
+    try:
+        fd, probe = tempfile.mkstemp(prefix=".labfric-probe.", dir=existing)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise UsageError(f"{what} {out_dir}: cannot write there ({exc.strerror or exc})") from None
 
 
 def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = None, plan_only: bool = False,
@@ -373,6 +475,7 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
     from labfric.scene import read_scene_toml, scene_from_toml
     from labfric.store import ResultStore
 
+    t_start = time.perf_counter()
     raw = read_scene_toml(scene_path)
     if raw.get("sweep"):
         return run_sweep(reg, scene_path, raw, out=out, only=only, plan_only=plan_only, store_path=store_path,
@@ -388,35 +491,69 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
 
     from labfric.fsutil import refuse_inputs
 
+    outputs = ("report.html", "results.xlsx", "results.json") if report else ("results.json",)
+    check_output_dir(out_dir, outputs)
+    if store_path or scene.store:  # else the store is inside out_dir, checked above
+        check_output_dir(store_file.parent, (store_file.name,), what="--store")
     refuse_inputs([out_dir / n for n in ("report.html", "results.xlsx", "results.json")] + [store_file],
                   [i.file for i in scene.inputs] + [scene.path])
     store = ResultStore(store_file)
+    bar = Progress(len(plan.steps), progress)
+    t_steps, cpu_steps = time.perf_counter(), time.process_time()
     try:
-        execute_plans(reg, store, [(plan, scene, outcome)], jobs=jobs, scheduler=scheduler, progress=progress)
-    finally:
-        store.close()
-    keys = {s.name: s.key for s in plan.steps}
-    outcome.results_json = _results_json(scene, plan, outcome, keys)
-    from labfric.report import write_scene_outputs
+        (keys,) = execute_plans(reg, store, [(plan, scene, outcome)], jobs=jobs, scheduler=scheduler, bar=bar)
+        outcome.timing["steps_s"] = time.perf_counter() - t_steps
+        outcome.timing["steps_cpu_s"] = time.process_time() - cpu_steps  # this process only (not the workers)
+        outcome.results_json = _results_json(scene, plan, outcome, keys)
+        from labfric.report import write_scene_outputs
 
-    outcome.written = write_scene_outputs(out_dir, scene, outcome, reg, report=report)
+        t_report, cpu_report = time.perf_counter(), time.process_time()
+        bar.step("")
+        outcome.written = write_scene_outputs(out_dir, scene, outcome, reg, report=report, progress=bar.say)
+        outcome.timing["report_s"] = time.perf_counter() - t_report
+        # CPU time too: on a shared machine the wall time says more about the neighbours
+        outcome.timing["report_cpu_s"] = time.process_time() - cpu_report
+    finally:
+        bar.close()
+        store.close()
+    outcome.timing["total_s"] = time.perf_counter() - t_start
+    outcome.timing["setup_s"] = t_steps - t_start
     return outcome
 
 
 def _plan_status(store_file: Path, outcomes: list[Outcome]) -> None:
+    """What a run would do, step by step: the exact keys resolved against the store as a run would."""
     from labfric.store import ResultStore
 
-    if not store_file.exists():
-        for o in outcomes:
-            o.status = {s.name: "to run" for s in o.plan.steps}
-        return
-    store = ResultStore(store_file)
+    store = ResultStore(store_file) if store_file.is_file() else None
     try:
         for o in outcomes:
+            keys: dict[str, str] = {}
             for s in o.plan.steps:
-                o.status[s.name] = "cached" if store.has(s.key) else "to run"
+                keys[s.name] = s.key if isinstance(s, ReadStep) else resolve_key(store, s, keys)[0]
+                if isinstance(s, ReadStep) and s.error:
+                    o.status[s.name] = "error"
+                elif store is not None and store.has(keys[s.name]):
+                    o.status[s.name] = "cached"
+                else:
+                    o.status[s.name] = "to run"
     finally:
-        store.close()
+        if store is not None:
+            store.close()
+
+
+def timing_line(outcome: Outcome) -> str:
+    """'steps 42.1 s (3 computed, 13 from the store); report 4.2 s: html 3.1 s (5 sections drawn,
+    21 from cache), workbook 1.1 s'."""
+    t, r = outcome.timing, outcome.report_stats
+    line = (f"timing: total {t.get('total_s', 0):.1f} s; plan {t.get('setup_s', 0):.1f} s; "
+            f"steps {t.get('steps_s', 0):.1f} s ({len(outcome.executed)} computed, {len(outcome.cached)} from the store)")
+    if r:
+        line += (f"; report {t.get('report_s', 0):.1f} s (CPU {t.get('report_cpu_s', 0):.1f} s): "
+                 f"html {r.get('report_html_s', 0):.1f} s "
+                 f"({r.get('sections_rendered', 0)} sections drawn, {r.get('sections_from_cache', 0)} from cache), "
+                 f"workbook {r.get('workbook_s', 0):.1f} s{' (from cache)' if r.get('workbook_from_cache') else ''}")
+    return line
 
 
 # --- executing plans -----------------------------------------------------------------------------
@@ -426,17 +563,19 @@ def _deps(s) -> list[str]:
 
 
 def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int | None = None,
-                  scheduler: str | None = None, progress: bool = True) -> None:
-    """Compute the steps of one or several plans (the variants of a sweep) into their outcomes.
-    A step runs once the steps it depends on are done; the same key in several plans is computed
-    once; independent steps run at the same time on the executor (``labfric.executor``)."""
+                  scheduler: str | None = None, bar: "Progress | None" = None) -> list[dict[str, str]]:
+    """Compute the steps of one or several plans (the variants of a sweep) into their outcomes;
+    returns each plan's final step keys. A step runs once the steps it depends on are done, under
+    its exact key (``resolve_key``); the same key in several plans is computed once; independent
+    steps run at the same time on the executor (``labfric.executor``)."""
     from labfric.executor import Answer, PluginSpec, make_executor, seed_registry
 
     spec = PluginSpec(dirs=tuple(str(d) for d in getattr(reg, "plugin_dirs", ())))
     seed_registry(spec, reg)  # this process and the children it forks use the registry as built
     executor = make_executor(jobs, scheduler)
-    bar = _Progress(sum(len(plan.steps) for plan, _, _ in runs), progress)
+    bar = bar or Progress(0, False)
     pending = [(i, s) for i, (plan, _, _) in enumerate(runs) for s in plan.steps]
+    keys: list[dict[str, str]] = [{} for _ in runs]
     done: set[tuple[int, str]] = set()
     running: dict[str, tuple[Any, list[tuple[int, Any]]]] = {}
     try:
@@ -449,6 +588,8 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
                         waiting.append((i, s))
                         continue
                     progressed = True
+                    if not isinstance(s, ReadStep):
+                        s.key, _ = resolve_key(store, s, keys[i])
                     if s.key in running:  # the same computation for another variant
                         running[s.key][1].append((i, s))
                         continue
@@ -456,10 +597,12 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
                     bar.step(s.name)
                     job = _begin_step(store, s, scene, outcome, spec)
                     if job is None:
+                        keys[i][s.name] = s.key
                         done.add((i, s.name))
-                        bar.advance()
+                        outcome.seconds[s.name] = 0.0
+                        bar.finished(s.name, outcome.status.get(s.name, ""), 0.0)
                     else:
-                        running[s.key] = (executor.submit(job), [(i, s)])
+                        running[s.key] = (executor.submit(job, say=bar.say), [(i, s)])
                 pending = waiting
             if not running:
                 continue
@@ -472,14 +615,17 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
                 except Exception as exc:  # a worker process died (killed, out of memory) or was lost
                     answer = Answer(False, error=f"the worker computing it was lost: {type(exc).__name__}: {exc}")
                 for n, (i, s) in enumerate(waiters):
-                    _finish_step(store, s, runs[i][1], runs[i][2], answer, store_it=n == 0)
+                    _, scene, outcome = runs[i]
+                    _finish_step(store, s, scene, outcome, answer, keys[i], store_it=n == 0)
+                    keys[i][s.name] = s.key
                     done.add((i, s.name))
-                    bar.advance()
+                    outcome.seconds[s.name] = answer.seconds
+                    bar.finished(s.name, outcome.status.get(s.name, ""), answer.seconds)
     finally:
         executor.close()
-        bar.close()
     for plan, _, outcome in runs:
         _in_plan_order(plan, outcome)
+    return keys
 
 
 def _in_plan_order(plan: Plan, outcome: Outcome) -> None:
@@ -557,8 +703,9 @@ def _step_measurements(s: AnalysisStep, outcome: Outcome) -> list:
             if s.analysis.accepts(m.kind)]
 
 
-def _finish_step(store, s, scene, outcome: Outcome, answer, store_it: bool = True) -> None:
-    """Record a computed step (storing it once, for the first plan that asked for it)."""
+def _finish_step(store, s, scene, outcome: Outcome, answer, keys: dict[str, str], store_it: bool = True) -> None:
+    """Record a computed step (storing it once, for the first plan that asked for it). An analysis
+    is stored under its exact key: its base and only the upstream results it read."""
     if not answer.ok:
         outcome.failed[s.name] = answer.error
         outcome.status[s.name] = "failed"
@@ -572,9 +719,15 @@ def _finish_step(store, s, scene, outcome: Outcome, answer, store_it: bool = Tru
         outcome.status[s.name] = "executed" if store_it else "cached"
         return
     result = answer.value
+    used = sorted(set(answer.used_results) & set(s.upstream))
+    s.key = exact_key(s.base_key, {r: keys.get(s.upstream[r], "") for r in used})
     if store_it:
         result.info = _info(s.analysis, s.params, _step_measurements(s, outcome), answer.seconds)
         result.info.update(_step_context(s, scene))
+        result.info["used_results"] = used
+        # which results it read, under its base key: the next plan computes the exact key from it
+        store.put_result(_deps_key(s.base_key), s.name, s.analysis.name, s.analysis.version,
+                         Result(data={"used": used}))
         store.put_result(s.key, s.name, s.analysis.name, s.analysis.version, result)
     outcome.results[s.name] = result
     # another variant's identical step (same key) reuses the stored result, as a later run would
@@ -593,6 +746,12 @@ class SweepOutcome:
     store_path: Path | None = None
     results_json: dict[str, Any] = field(default_factory=dict)
     written: list[Path] = field(default_factory=list)
+    timing: dict[str, float] = field(default_factory=dict)
+    report_stats: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def plan_errors(self) -> dict[str, str]:
+        return {f"{v.name}: {k}": e for v, o in zip(self.variants, self.outcomes) for k, e in o.plan_errors.items()}
 
     @property
     def executed(self) -> list[str]:
@@ -618,6 +777,7 @@ def run_sweep(reg, scene_path, raw: dict[str, Any], out: str | None = None, only
     from labfric.store import ResultStore
     from labfric.sweep import expand_sweep, sweep_settings
 
+    t_start = time.perf_counter()
     path = Path(scene_path)
     variants = expand_sweep(raw, path)
     first = variants[0].scene
@@ -632,13 +792,19 @@ def run_sweep(reg, scene_path, raw: dict[str, Any], out: str | None = None, only
 
     from labfric.fsutil import refuse_inputs
 
+    check_output_dir(out_dir, ("report.html", "results.xlsx", "results.json") if report else ("results.json",))
+    if store_path or first.store:
+        check_output_dir(store_file.parent, (store_file.name,), what="--store")
     inputs = sorted({str(i.file) for v in variants for i in v.scene.inputs} | {str(path)})
     refuse_inputs([out_dir / n for n in ("report.html", "results.xlsx", "results.json")] + [store_file], inputs)
     store = ResultStore(store_file)
+    bar = Progress(sum(len(p.steps) for p in plans), progress)
+    t_steps = time.perf_counter()
     try:
-        execute_plans(reg, store, [(p, v.scene, o) for p, v, o in zip(plans, variants, outcomes)],
-                      jobs=jobs, scheduler=scheduler, progress=progress)
+        all_keys = execute_plans(reg, store, [(p, v.scene, o) for p, v, o in zip(plans, variants, outcomes)],
+                                 jobs=jobs, scheduler=scheduler, bar=bar)
     finally:
+        bar.close()
         store.close()
     mode, settings = sweep_settings(raw, path)
     computed = {s.key for p, o in zip(plans, outcomes) for s in p.steps if o.status.get(s.name) == "executed"}
@@ -648,16 +814,18 @@ def run_sweep(reg, scene_path, raw: dict[str, Any], out: str | None = None, only
         "sweep": {"mode": mode, "settings": settings, "variants": len(variants),
                   "steps_computed": len(computed),
                   "steps_in_variants": sum(len(p.steps) for p in plans)},
-        "store": str(store_file),
+        "store": str(store_file.resolve()),
         "failed_steps": [{"variant": v.name, "step": k, "error": e}
                          for v, o in zip(variants, outcomes) for k, e in o.failed.items()],
-        "variants": [{"name": v.name, "settings": v.settings,
-                      **_results_json(v.scene, p, o, {s.name: s.key for s in p.steps})}
-                     for v, p, o in zip(variants, plans, outcomes)],
+        "variants": [{"name": v.name, "settings": v.settings, **_results_json(v.scene, p, o, k)}
+                     for v, p, o, k in zip(variants, plans, outcomes, all_keys)],
     })
     from labfric.sweep_report import write_sweep_outputs
 
+    t_report = time.perf_counter()
     sweep.written = write_sweep_outputs(out_dir, sweep, reg, report=report)
+    sweep.timing = {"setup_s": t_steps - t_start, "steps_s": t_report - t_steps,
+                    "report_s": time.perf_counter() - t_report, "total_s": time.perf_counter() - t_start}
     return sweep
 
 
@@ -681,7 +849,7 @@ def _results_json(scene, plan: Plan, outcome: Outcome, keys: dict[str, str]) -> 
         "executed_reads": outcome.executed_reads,
         "cached_reads": outcome.cached_reads,
         "failed_steps": [{"step": k, "error": v} for k, v in outcome.failed.items()],
-        "store": str(outcome.store_path) if outcome.store_path else None,
+        "store": str(Path(outcome.store_path).resolve()) if outcome.store_path else None,
         "keys": keys,
         "inputs": inputs,
         "results": {name: r.to_json() for name, r in outcome.results.items()},

@@ -502,6 +502,8 @@ ANALYSIS = Analysis(
     report=report_hysteresis,
     # the material may come from the scene's material name when there is no prony result
     scene_keys=("material",),
+    headline=({"path": "mu_hys", "label": "µ_hys", "unit": "", "over": "speeds_m_s"},
+              {"path": "contact_area_fraction", "label": "contact area fraction", "unit": "", "over": "speeds_m_s"}),
 )
 
 

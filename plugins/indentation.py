@@ -48,6 +48,7 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models.indentation import (Phases, cycle_stats, mean_cycle_amplitude, trim_outlier_cycles,
                                         trough_phase, detect_period, find_phases, fit_maxwell,
                                         series, split_by_period)
@@ -531,6 +532,11 @@ RELAXATION = Analysis(
     ),
     plot=plot_relaxation,
     report=report_relaxation,
+    headline=(Headline("z0_m", "relaxed indentation z0", "µm", 1e6, "confidence_95.z0_m"),
+              Headline("terms[].tau_s", "relaxation times", "s", error="confidence_95.terms[].tau_s"),
+              Headline("rms_error_m", "rms fit error", "µm", 1e6)),
+    captions={'relaxation_fit': 'Static hold: measured indentation, the Maxwell fit and its residual',
+              'indentation_series': 'The whole indentation series with the fitted hold and the start of sliding'},
 )
 
 DYNAMIC = Analysis(
@@ -552,6 +558,10 @@ DYNAMIC = Analysis(
     ),
     plot=plot_dynamic,
     report=report_dynamic,
+    headline=(Headline("mean_indentation_m", "mean indentation while sliding", "µm", 1e6),
+              Headline("cycle_amplitude_m", "cycle amplitude", "µm", 1e6), Headline("period_s", "period")),
+    captions={'dynamic_indentation': 'Indentation while sliding, with the cycles used',
+              'cycle_statistics': 'Mean and amplitude of each indentation cycle'},
 )
 
 

@@ -33,6 +33,7 @@ from labfric.models import liquids as liquid_db
 from labfric.models.liquids import parse_names
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result, lookup
 from labfric.errors import InputError
+from labfric.headline import Headline
 from labfric.models.surface_physics import interfacial_energy, spreading_coefficient
 
 
@@ -201,6 +202,8 @@ ANALYSIS = Analysis(
     ),
     plot=plot,
     report=report,
+    headline=(Headline("spreading_coefficient_mN_m.*", "spreading coefficient S"),),
+    captions={'spreading_coefficient': 'Spreading coefficient S per liquid (S < 0: the film breaks up, dry patches)'},
 )
 
 
