@@ -29,6 +29,7 @@ import sqlite3
 import time
 import uuid
 import warnings
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -184,7 +185,13 @@ class ResultStore:
                     pass
         self._report(f"results store {self.path} is damaged ({exc}); moved it to {aside.name} "
                      f"and recomputing into a fresh store")
-        self._open()
+        try:
+            self._open()
+        except sqlite3.Error as again:
+            from labfric.errors import InputError
+
+            raise InputError(f"results store is damaged and no fresh store could be made in its place ({again}); "
+                             "delete it or give another --store", self.path) from None
 
     def _report(self, message: str) -> None:
         self.damaged.append(message)
@@ -335,7 +342,7 @@ class ResultStore:
         except StoreDamage as exc:
             self._damaged(key, entry, exc)
             return None
-        except (KeyError, TypeError, ValueError, OSError) as exc:  # a verified entry that still does not load
+        except (KeyError, TypeError, ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:  # verified, yet unloadable
             self._damaged(key, entry, StoreDamage(f"the entry does not load ({type(exc).__name__}: {exc})"))
             return None
 
@@ -362,6 +369,6 @@ class ResultStore:
         except StoreDamage as exc:
             self._damaged(key, entry, exc)
             return None
-        except (KeyError, TypeError, ValueError, OSError) as exc:
+        except (KeyError, TypeError, ValueError, OSError, EOFError, zipfile.BadZipFile) as exc:
             self._damaged(key, entry, StoreDamage(f"the entry does not load ({type(exc).__name__}: {exc})"))
             return None

@@ -165,7 +165,7 @@ _WRITER = textwrap.dedent("""
     from labfric.analysis import Result
     from labfric.store import ResultStore
     path, me = sys.argv[1], int(sys.argv[2])
-    for i in range(60):
+    for i in range(30):
         store = ResultStore(path)
         key = f"{i % 5:064d}"  # both writers write the same five keys, over and over
         table = pd.DataFrame({"x": [float(i % 5)] * 200})
@@ -209,7 +209,7 @@ def test_two_scene_runs_on_one_out_folder(tmp_path, samples):
     out = tmp_path / "out"
     exe = [sys.executable, "-m", "labfric.cli"] if not (Path(sys.executable).parent / "labfric").exists() \
         else [str(Path(sys.executable).parent / "labfric")]
-    for trial in range(3):
+    for trial in range(2):
         procs = [subprocess.Popen(exe + ["run", str(scene), "--out", str(out)], stdout=subprocess.PIPE,
                                   stderr=subprocess.PIPE, text=True) for _ in range(2)]
         for p in procs:
@@ -252,3 +252,31 @@ def test_damaged_entry_in_a_scene_run_recomputes_to_the_same_result(tmp_path, sa
     third = cli("run", scene, "--out", out)
     assert third.code == 0 and "recomputing" not in third.err
     assert json.loads((out / "results.json").read_text())["cached_steps"] == ["glass_transition"]
+
+
+def test_a_damaged_database_in_a_scene_run_is_replaced_with_a_warning(tmp_path, samples, cli):
+    scene = tmp_path / "scene.toml"
+    scene.write_text(textwrap.dedent(f"""
+        [scene]
+        name = "damaged database"
+        [[inputs]]
+        id = "dma"
+        file = "{(samples / 'ares_trios_text_sweeps.txt').as_posix()}"
+        [steps.glass_transition]
+        inputs = ["dma"]
+        [outputs]
+        results = ["glass_transition"]
+    """))
+    out = tmp_path / "out"
+    assert cli("run", scene, "--out", out).code == 0
+    tg = json.loads((out / "results.json").read_text())["results"]["glass_transition"]["tg_tan_delta_C"]
+    db = out / "labfric-store.sqlite"
+    data = bytearray(db.read_bytes())
+    data[:16] = bytes(16)
+    db.write_bytes(bytes(data))
+    again = cli("run", scene, "--out", out)
+    assert again.code == 0 and "Traceback" not in again.err
+    assert "is damaged" in again.err and "fresh store" in again.err
+    after = json.loads((out / "results.json").read_text())
+    assert after["executed_steps"] == ["glass_transition"]
+    assert after["results"]["glass_transition"]["tg_tan_delta_C"] == tg

@@ -212,7 +212,34 @@ def fe_table(quick: bool) -> Table:
     for tol in ((0.05,) if quick else (0.05, 0.01, 0.001)):
         case(f"FE, tolerance {100 * tol:g} %", "the ladder from 8 elements per period",
              "true error within the tolerance and within twice the estimate", _full_contact(speeds, tol, "fe"))
+    if not quick:
+        case("FE, a narrow contact", "2 mm crest radius in a 20 mm period, SLS, 1..100 mm/s, tolerance 5 %",
+             "within 5 % of the spectral method, or the first warning says the estimate exceeds the tolerance",
+             _narrow_fe_case())
     return table
+
+
+def _narrow_fe_case(tolerance=0.05):
+    """A 2 mm cylinder crest in a 20 mm period (contact about 3 % of the period): the FE ladder
+    either meets the tolerance against the spectral method's converged mu or says first that
+    it does not."""
+    def run():
+        from labfric.contact import solve_hysteresis
+        from labfric.contact.substrates import SineProfile
+        from labfric.models.viscoelastic import PronySeries
+
+        sls = PronySeries.from_arrays(3e6, [2.0 / 3.0], [1.0], 1.0 / 3.0)
+        terms = [SineProfile(20e-3, 6e-3, tip_radius=2e-3)]
+        speeds = (1e-3, 1e-2, 1e-1)
+        reference = solve_hysteresis(_problem(sls, terms, pressure=0.02e6, speeds=speeds)).data["mu_hys"]
+        fe = solve_hysteresis(_problem(sls, terms, pressure=0.02e6, speeds=speeds, method="fe"))
+        err = max(abs(a / b - 1) for a, b in zip(fe.data["mu_hys"], reference))
+        first = fe.warnings[0] if fe.warnings else ""
+        flagged = "exceeds the tolerance" in first
+        ok = (err <= tolerance and fe.data["error_estimate"] <= tolerance) or flagged
+        return (f"error vs spectral {err:.2g}, estimate {fe.data['error_estimate']:.2g}"
+                + (f"; first warning: {first[:60]}" if flagged else "")), err, ok
+    return run
 
 
 def run(quick: bool = False) -> list[Table]:

@@ -35,8 +35,9 @@ _SPECTRAL_WARNINGS = ("not applied", "ladder", "small-slope", "less accurate", "
                       "glassy modulus", "dropped", "duplicate", "small-strain", "do not sum to 1")
 _FE_WARNINGS = ("not applied", "exceeds", "steady state", "raise resolution", "glassy modulus", "differs from the Prony",
                 "dropped", "duplicate", "small-strain", "do not sum to 1")
-#: the top of the small-strain FE ladder (P2 elements per substrate period)
-FE_LADDER_MAX = 128
+#: the top of the small-strain FE ladder (P2 elements per substrate period): the former fixed
+#: default; one rung more cost 30 times as much on a narrow contact (600 s) and still missed 5 %
+FE_LADDER_MAX = 64
 #: nominal strain p / (3 G) above which a linear (small-strain) solution says little
 SMALL_STRAIN_LIMIT = 0.1
 
@@ -400,11 +401,13 @@ def _solve_fe(p: HysteresisProblem, block, speeds, notes: list[str], t0: float) 
     if max(estimate) > tolerance:
         # first: a number outside its tolerance must not be read without this
         worst = speeds[int(np.argmax(estimate))]
+        narrowest = min(st.contact_fraction for st in states) * resolution.elements_per_period
         notes.insert(0, f"the FE error estimate {max(estimate):.2g} (against the coarser rung, worst at v = {worst:g} m/s) "
                         f"exceeds the tolerance {tolerance:g} at {resolution.elements_per_period} elements per period"
                         + (" (the top of the ladder)" if use_ladder else "")
-                        + ": mu is not known to the tolerance; raise resolution, or for a contact much narrower "
-                          "than the period use method=spectral")
+                        + ": mu is not known to the tolerance"
+                        + (f"; the contact is only about {narrowest:.1f} elements wide" if narrowest < 8 else "")
+                        + "; raise resolution, or for a contact much narrower than the period use method=spectral")
     unsteady = [s.speed_m_s for s in states + curve.coarse if not s.steady]
     if unsteady:
         notes.append("no periodic steady state within the simulated periods for v = "
