@@ -71,7 +71,9 @@ def test_static_contact_area_is_refined_to_the_westergaard_solution(pressure):
     p_star = math.pi * 4.0 * series.G_inf * A / lam
     truth = (2.0 / math.pi) * math.asin(math.sqrt(pressure / p_star))
     curve = solve_curve(SineProfile(lam, A), ViscoelasticBlock(series, poisson=0.5, height_m=None), pressure,
-                        [0.0], tolerance=0.01)
+                        [0.0], tolerance=0.02)
+    # converged: the estimate, at least one grid point of the contact (1/98 at 1 Pa on the
+    # finest rung, 131072 points), is within the tolerance
     assert curve.converged
     got = curve.states[0].contact_fraction
     assert abs(got / truth - 1) < 0.02  # before: 162 % too much at 1 Pa, 5.4 % at 100 Pa (512 points)
