@@ -61,12 +61,20 @@ class CaseSummary(Table):
 
 
 def case_summary(tables: list[Table]) -> CaseSummary | None:
-    """Counts over every table with an ``as_expected`` column (None if there is none)."""
-    counted = [t for t in tables if "as_expected" in t.columns]
-    if not counted:
-        return None
-    flags = [bool(r[t.columns.index("as_expected")]) for t in counted for r in t.rows]
-    return CaseSummary(len(flags), sum(flags))
+    """Counts over every table of cases (None if there is none): one case per row of a table with
+    an ``as_expected`` column, and ``cases`` minus ``unexpected`` per row of a table that counts
+    cases in those two columns."""
+    cases = expected = 0
+    counted = False
+    for t in tables:
+        if "as_expected" in t.columns:
+            flags = [bool(r[t.columns.index("as_expected")]) for r in t.rows]
+            cases, expected, counted = cases + len(flags), expected + sum(flags), True
+        elif {"cases", "unexpected"} <= set(t.columns):
+            i, j = t.columns.index("cases"), t.columns.index("unexpected")
+            n = sum(int(r[i]) for r in t.rows)
+            cases, expected, counted = cases + n, expected + n - sum(int(r[j]) for r in t.rows), True
+    return CaseSummary(cases, expected) if counted else None
 
 
 def timed(fn: Callable[[], Any], repeat: int = 3) -> tuple[Any, float]:

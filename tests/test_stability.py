@@ -32,8 +32,10 @@ def test_summary_counts_every_case_table():
     a = Table("a", ["case", "as_expected"], [["x", True], ["y", False]])
     b = Table("b", ["case", "as_expected"], [["z", True]])
     other = Table("timings", ["n", "time_s"], [[1, 0.1]])
+    counts = Table("readers", ["reader", "mutation", "cases", "unexpected"], [["ares", "nan", 10, 1], ["zwick", "inf", 5, 0]])
     summary = case_summary([a, other, b])
     assert summary.render() == "3 cases, 2 as expected"
+    assert case_summary([a, counts, b]).render() == "18 cases, 16 as expected"
     assert summary.to_json()["rows"] == [{"cases": 3, "as_expected": 2}]
     assert case_summary([other]) is None
 
