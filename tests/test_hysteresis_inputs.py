@@ -78,3 +78,16 @@ def test_static_contact_area_is_refined_to_the_westergaard_solution(pressure):
     got = curve.states[0].contact_fraction
     assert abs(got / truth - 1) < 0.02  # before: 162 % too much at 1 Pa, 5.4 % at 100 Pa (512 points)
     assert abs(got / truth - 1) <= 2 * curve.area_error_estimate[0] + 1e-3
+
+
+def test_an_unconverged_spectral_result_says_so_first():
+    from labfric.contact import solve_hysteresis
+    from labfric.contact.hysteresis import HysteresisProblem
+
+    series = PronySeries.from_table18("H-CB40")
+    problem = HysteresisProblem(material=series, series=series, terms=[SineProfile(2e-3, 1e-4)], pressure_Pa=0.05e6,
+                                speeds_m_s=[1e-2], method="spectral", method_reason="test", tolerance=1e-9,
+                                resolution=64, block_height_m=10e-3)
+    solution = solve_hysteresis(problem)
+    assert not solution.data["converged"]
+    assert solution.warnings[0].startswith("the resolution ladder stopped before reaching the tolerance 1e-09")

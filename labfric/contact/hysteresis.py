@@ -260,9 +260,9 @@ def _solve_spectral(p: HysteresisProblem, block, speeds, notes: list[str], t0: f
     area_err = [max(c.area_error_estimate[i] for c in curves) for i in range(n_speeds)]
     balance = [abs(a - b) / max(abs(a), 1e-300) for a, b in zip(mu, mu_energy)]
     converged = all(c.converged for c in curves)
-    if not converged:
-        notes.append(f"the resolution ladder stopped before reaching the tolerance {tolerance:g} "
-                     f"(error estimates: mu {max(err_per_speed):.2g}, contact area {max(area_err):.2g})")
+    if not converged:  # first: a number outside its tolerance must not be read without this
+        notes.insert(0, f"the resolution ladder stopped before reaching the tolerance {tolerance:g} "
+                        f"(error estimates: mu {max(err_per_speed):.2g}, contact area {max(area_err):.2g})")
     stuck = [v for c in curves for v, s in zip(speeds, c.states) if not s.iteration_converged]
     if stuck:
         notes.append(f"the contact iteration stopped at its iteration limit for v = "
