@@ -71,8 +71,23 @@ def test_static_contact_area_is_refined_to_the_westergaard_solution(pressure):
     p_star = math.pi * 4.0 * series.G_inf * A / lam
     truth = (2.0 / math.pi) * math.asin(math.sqrt(pressure / p_star))
     curve = solve_curve(SineProfile(lam, A), ViscoelasticBlock(series, poisson=0.5, height_m=None), pressure,
-                        [0.0], tolerance=0.01)
+                        [0.0], tolerance=0.02)
+    # converged: the estimate, at least one grid point of the contact (1/98 at 1 Pa on the
+    # finest rung, 131072 points), is within the tolerance
     assert curve.converged
     got = curve.states[0].contact_fraction
     assert abs(got / truth - 1) < 0.02  # before: 162 % too much at 1 Pa, 5.4 % at 100 Pa (512 points)
     assert abs(got / truth - 1) <= 2 * curve.area_error_estimate[0] + 1e-3
+
+
+def test_an_unconverged_spectral_result_says_so_first():
+    from labfric.contact import solve_hysteresis
+    from labfric.contact.hysteresis import HysteresisProblem
+
+    series = PronySeries.from_table18("H-CB40")
+    problem = HysteresisProblem(material=series, series=series, terms=[SineProfile(2e-3, 1e-4)], pressure_Pa=0.05e6,
+                                speeds_m_s=[1e-2], method="spectral", method_reason="test", tolerance=1e-9,
+                                resolution=64, block_height_m=10e-3)
+    solution = solve_hysteresis(problem)
+    assert not solution.data["converged"]
+    assert solution.warnings[0].startswith("the resolution ladder stopped before reaching the tolerance 1e-09")
