@@ -37,6 +37,11 @@ from labfric.measurement import jsonable
 #: change when the HTML of a section changes, so cached fragments of older labfric are not reused
 REPORT_FORMAT = "4"
 
+#: analyses whose key results the summary shows first, in this order (the material chain from
+#: the DMA to the friction); the others follow in plan order
+SUMMARY_FIRST = ("friction_prediction", "glass_transition", "mastering", "hyperelastic", "prony", "hysteresis",
+                 "adhesion", "heat_buildup", "surface_energy", "friction_curve")
+
 CSS = """
 *{box-sizing:border-box}
 body{font-family:system-ui,-apple-system,'Segoe UI',Roboto,sans-serif;margin:0;color:#1d232b;background:#fafbfc}
@@ -58,6 +63,8 @@ section,details.end{background:#fff;border:1px solid #dde3ea;border-radius:6px;m
 details.end summary{font-size:16px;font-weight:600;padding:8px 0;cursor:pointer}
 h2{font-size:18px;border-bottom:1px solid #e3e8ee;padding-bottom:6px} h3{font-size:14px}
 .tablewrap{overflow-x:auto;max-width:100%}
+.lead{display:flex;flex-wrap:wrap;gap:14px;align-items:flex-start} .lead>.keysbox{flex:1 1 520px}
+.leadfigs{flex:1 1 380px;max-width:520px} .leadfigs figure{margin:0 0 8px} .leadfigs svg{width:100%;height:auto}
 table{border-collapse:collapse;font-size:12.5px;margin:8px 0}
 td,th{border:1px solid #dde3ea;padding:3px 8px;text-align:left;vertical-align:top}
 th{background:#f2f5f8;font-weight:600} td.num{text-align:right;font-variant-numeric:tabular-nums;white-space:nowrap}
@@ -481,21 +488,32 @@ def build_report_html(view_or_scene, outcome=None, reg=None) -> str:
     # the summary first, then sections by order (a prediction with a low order leads)
     sections.sort(key=lambda item: item[1]["order"])
 
-    summary_rows, warnings = [], []
+    summary_rows, more_rows, warnings = [], [], []
     order_of_step = {}
     for a, item in sections:
         for name, anchor in anchors_of_step.items():
             if anchor == a:
                 order_of_step[name] = item["order"]
     shown = [s for s in view.steps if not s.is_read and s.result is not None]
-    shown.sort(key=lambda st: order_of_step.get(st.name, 100))  # the prediction (low order) first
+    rank = {name: i for i, name in enumerate(SUMMARY_FIRST)}
+    # the prediction first, then the material chain from the DMA to the friction, then the rest
+    # (a lab's own analysis whose section asks to lead, order < 10, comes first too)
+    plan_index = {s.name: i for i, s in enumerate(view.steps)}
+    first_order = min([item["order"] for _, item in sections] + [100])
+    leading = {name for name, o in order_of_step.items() if o == first_order and o < 10}
+    shown.sort(key=lambda st: (st.name not in leading, rank.get(st.analysis_name, len(rank)), plan_index[st.name]))
+    seen_analyses: set[str] = set()
     for step in shown:
         link = anchors_of_step.get(step.name, "")
         rows = _summary_rows(reg, step)
         items = "".join(f"<li><span class='q'>{escape(one_unit_spelling(row.label))}</span> "
                         f"{_value_cell(row)}{(' ' + escape(one_unit_spelling(row.unit))) if row.unit else ''}</li>"
                         for row in rows) or "<li>(no scalar results)</li>"
-        summary_rows.append(f"<tr><td><a href='#{link}'>{escape(step.name)}</a></td><td><ul class='kv'>{items}</ul></td></tr>")
+        row_html = f"<tr><td><a href='#{link}'>{escape(step.name)}</a></td><td><ul class='kv'>{items}</ul></td></tr>"
+        # one row per analysis up front (every prediction step); its other steps below, folded
+        lead = step.name in leading or step.analysis_name not in seen_analyses
+        (summary_rows if lead else more_rows).append(row_html)
+        seen_analyses.add(step.analysis_name)
         for w in dict.fromkeys(step.result.warnings):
             warnings.append(f"<li><a href='#{link}'>{escape(step.name)}</a>: {escape(w)}</li>")
     failed = [s for s in view.steps if s.error]
@@ -503,12 +521,22 @@ def build_report_html(view_or_scene, outcome=None, reg=None) -> str:
     if failed:
         items = "".join(f"<li><b>{escape(s.name)}</b>: {escape(s.error)}</li>" for s in failed)
         failed_html = f"<h3 class='failed'>Failed or skipped steps ({len(failed)})</h3><ul class='failed'>{items}</ul>"
-    warn_html = f"<h3 class='warn'>Warnings ({len(warnings)})</h3><ul>{''.join(warnings)}</ul>" if warnings else ""
+    warn_html = (f"<details class='warn'><summary class='warn'>Warnings ({len(warnings)})</summary>"
+                 f"<ul>{''.join(warnings)}</ul></details>") if warnings else ""
     n_exec = sum(1 for s in view.steps if s.status == "executed")
     n_cached = sum(1 for s in view.steps if s.status == "cached")
+    head = ("<tr><th>step</th><th>key results (± standard error or 95 % interval, as each analysis states)"
+            "</th></tr>")
+    more_html = (f"<details><summary>Key results of the other {len(more_rows)} steps</summary>"
+                 f"<div class='tablewrap'><table class='keys'>{head}{''.join(more_rows)}</table></div></details>"
+                 if more_rows else "")
+    # the prediction's plots lead the page: the first figure of each leading section, beside the table
+    lead_figures = [m.group(0) for a, item in sections if item["order"] == first_order and first_order < 10
+                    for m in [re.search(r"<figure\b.*?</figure>", item["html"], flags=re.S)] if m]
+    lead_html = (f"<div class='leadfigs'>{''.join(lead_figures)}</div>" if lead_figures else "")
     summary = (f"<section id='summary'><h2>Summary</h2>{_context_table(view)}"
-               f"<div class='tablewrap'><table class='keys'><tr><th>step</th><th>key results (± standard error or "
-               f"95 % interval, as each analysis states)</th></tr>{''.join(summary_rows)}</table></div>"
+               f"<div class='lead'><div class='tablewrap keysbox'><table class='keys'>{head}{''.join(summary_rows)}"
+               f"</table></div>{lead_html}</div>{more_html}"
                f"{failed_html}{warn_html}"
                f"<p>Steps: {n_exec} computed, {n_cached} from the results store, {len(failed)} failed or skipped "
                f"(the run table and provenance are at the end).</p></section>")

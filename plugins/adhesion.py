@@ -268,6 +268,9 @@ def report(result: Result) -> ReportSection:
 
 ANALYSIS = Analysis(
     name="adhesion",
+    headline=({"path": "tau_s0_Pa", "label": "τ_s0", "unit": "kPa", "scale": 1e-3, "error": "ci95.tau_s0_Pa"},
+              {"path": "v_c_m_s", "label": "v_c", "unit": "mm/s", "scale": 1e3, "error": "ci95.v_c_m_s"},
+              {"path": "n", "label": "n", "unit": "", "error": "ci95.n"}),
     function=adhesion,
     version="1",
     description="adhesion friction tau_s(v) A_c/(sigma0 A0) (Eqs. 40, 110): tau_s0, v_c, n fitted to the dry "

@@ -231,6 +231,8 @@ def report(result: Result) -> ReportSection:
 
 ANALYSIS = Analysis(
     name="friction_prediction",
+    headline=({"path": "conditions[].rms_relative_error", "label": "RMS error against the measurement", "unit": "%",
+               "scale": 100.0, "over": "name", "over_unit": ""},),
     function=friction_prediction,
     version="1",
     description="predicted dry and wet friction (hysteresis + alpha adhesion) per condition against the "

@@ -191,6 +191,10 @@ def report(result: Result) -> ReportSection:
 
 ANALYSIS = Analysis(
     name="heat_buildup",
+    headline=({"path": "steady_rise_K", "label": "steady temperature rise", "unit": "K"},
+              {"path": "Q0_W_m3", "label": "heat source Q0", "unit": "W/m³"},
+              {"path": "decay_length_m", "label": "decay length 1/a", "unit": "mm", "scale": 1e3},
+              {"path": "speed_m_s", "label": "at speed", "unit": "m/s"}),
     function=heat_buildup,
     version="1",
     description="temperature rise from the hysteresis losses (Eqs. 115-117) and the IR camera's heating",

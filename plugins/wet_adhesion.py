@@ -213,6 +213,8 @@ def report(result: Result) -> ReportSection:
 
 ANALYSIS = Analysis(
     name="wet_adhesion",
+    headline=({"path": "alpha[].alpha_measured", "label": "α measured", "unit": "", "over": "speed_m_s"},
+              {"path": "alpha[].alpha_predicted", "label": "α predicted", "unit": "", "over": "speed_m_s"}),
     function=wet_adhesion,
     version="1",
     description="dry-patch fraction alpha of a lubricated run: measured (Eq. 114) and predicted from the "
