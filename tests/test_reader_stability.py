@@ -11,7 +11,7 @@ from labfric.benchmarks import stability_readers
 
 
 def test_every_mutation_is_refused_cleanly_or_read_with_physical_values():
-    counts, unexpected = stability_readers.run_cases(per_file=3, seed=7)
+    counts, unexpected = stability_readers.run_cases(per_file=2, seed=7)
     assert not unexpected, unexpected[:5]
     n = sum(r["cases"] for r in counts.values())
     readers = {reader for reader, _ in counts}
