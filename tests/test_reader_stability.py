@@ -10,12 +10,13 @@ import pytest
 from labfric.benchmarks import stability_readers
 
 
-def test_every_mutation_is_refused_cleanly_or_read_with_physical_values():
+def test_every_mutation_is_refused_cleanly_or_read_with_physical_values(registry):
     counts, unexpected = stability_readers.run_cases(per_file=2, seed=7)
     assert not unexpected, unexpected[:5]
     n = sum(r["cases"] for r in counts.values())
-    readers = {reader for reader, _ in counts}
-    assert n >= 100 and {"ares", "eplexor", "tribometer", "zwick", "profilometer"} <= readers
+    files = stability_readers.inputs(registry)  # the samples, and the real exports where present
+    assert n == 2 * len(files) and len(files) >= 30
+    assert {reader for reader, _ in counts} == {owner for _, owner, _, _ in files} == set(registry.readers)
 
 
 @pytest.mark.parametrize("token,column", [("1e400", "storage_modulus_Pa"), ("9.9e37", "storage_modulus_Pa"),
