@@ -16,6 +16,7 @@ from __future__ import annotations
 import gc
 import tempfile
 import time
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -185,7 +186,9 @@ def run(quick: bool = False) -> list[Table]:
             file_mb = path.stat().st_size / 1e6
 
             def read(path=path, rows=rows):
-                m = reader.read(path, channels=CHANNELS)[0]
+                with warnings.catch_warnings():  # the last segment declares the planned Samples (a warning)
+                    warnings.simplefilter("ignore")
+                    m = reader.read(path, channels=CHANNELS)[0]
                 if m.n_rows != rows:
                     raise AssertionError(f"read {m.n_rows} rows of {rows}")
                 return m
