@@ -249,6 +249,7 @@ class IrCameraReader(Reader):
             delimiter = ","
         decimal = "." if delimiter == "," else ("," if re.search(r"\d,\d", sample) else ".")
         values = np.empty((height, width))
+        bad: list[tuple[int, str]] = []
         for r, (lineno, line) in enumerate(rows):
             if r >= height:
                 raise InputError(f"[Data] has more than ImageHeight={height} rows", path, lineno)
@@ -261,8 +262,15 @@ class IrCameraReader(Reader):
             for c, token in enumerate(fields):
                 v = parse_float(token, decimal)
                 if v is None:
-                    raise InputError(f"expected a temperature, found {token!r}", path, lineno)
+                    # a bad token spoils its pixel, never the frame (the validation counts it)
+                    bad.append((lineno, token))
+                    v = np.nan
                 values[r, c] = v
+        if bad and len(bad) * 2 > height * width:
+            raise InputError(f"expected a temperature, found {bad[0][1]!r}", path, bad[0][0])
+        if bad:
+            notes.append(f"{len(bad)} pixel(s) that are no number left empty, first at line {bad[0][0]} "
+                         f"({bad[0][1]!r})")
         if len(rows) < height:
             raise InputError(f"[Data] has {len(rows)} rows, ImageHeight={height} (file cut off?)", path,
                              rows[-1][0])

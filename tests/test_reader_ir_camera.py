@@ -147,8 +147,6 @@ def _damaged(tmp_path: Path) -> dict[str, Path]:
         "extra_row": b"\r\n".join(lines[:-1] + [lines[-2], b""]),
         "short_row": b"\r\n".join(lines[:data_at + 5] + [lines[data_at + 5].rsplit(b"\t", 1)[0]]
                                   + lines[data_at + 6:]),
-        "text_value": b"\r\n".join(lines[:data_at + 2] + [lines[data_at + 2].replace(b"\t", b"\tHOT", 1)]
-                                   + lines[data_at + 3:]),
         "bad_width": good.replace(b"ImageWidth=32", b"ImageWidth=thirty-two"),
         "raw_levels": good.replace(b"TempUnit=\xb0C", b"TempUnit=DL"),
         "garbage": b"[Settings]\nImageWidth=\nImageHeight=\ngarbage\n",
@@ -180,6 +178,21 @@ def test_damaged_frames_raise_input_error(registry, reader, tmp_path):
     empty_folder.mkdir()
     with pytest.raises(InputError):
         reader.read(empty_folder)
+
+
+def test_a_text_pixel_spoils_only_its_pixel(registry, tmp_path):
+    good = (SEQUENCE / "hbu_0001.asc").read_bytes()
+    lines = good.split(b"\r\n")
+    data_at = lines.index(b"[Data]")
+    row = lines[data_at + 2]
+    path = tmp_path / "irbis_text_value.asc"
+    path.write_bytes(b"\r\n".join(lines[:data_at + 2] + [row.replace(b"\t", b"\tHOT", 1)] + lines[data_at + 3:]))
+    with pytest.warns(UserWarning, match="1 pixel"):
+        (m,) = registry.read(path, reader="ir_camera")
+    frame = m.arrays["frames"][0]
+    # the second value of the data's second row became 'HOT12,3' (no number): that pixel alone is empty
+    assert np.isnan(frame[1, 1]) and np.isfinite(frame).sum() == frame.size - 1
+    assert any("first at line" in n for n in m.notes)
 
 
 def test_mixed_image_sizes_in_one_folder(reader, tmp_path):
