@@ -208,26 +208,40 @@ class LaserIndentationReader(Reader):
 
         columns: list[list[float]] = [[] for _ in names]
         unparsed: dict[str, list[int]] = {}
+        untimed: list[tuple[int, str, str]] = []  # (line, column, token) of readings without a time
+        kept_lines: list[tuple[int, str]] = []
         for lineno, line in data_lines:
             fields = split_fields(line, delimiter)
             if len(fields) != len(names):
                 last = lineno == data_lines[-1][0]
                 raise InputError(f"expected {len(names)} fields ({', '.join(names)}), found {len(fields)}"
                                  + (" (file truncated?)" if last else ""), path, line=lineno)
-            for j, token in enumerate(fields):
-                value = (_parse_time_token(token, decimal) if kinds[j] == "time"
-                         else parse_float(token, decimal))
+            values = [(_parse_time_token(token, decimal) if kinds[j] == "time" else parse_float(token, decimal))
+                      for j, token in enumerate(fields)]
+            timeless = next((j for j, v in enumerate(values) if v is None and kinds[j] in ("time", "index")), None)
+            if timeless is not None:  # no time for this reading: the reading is dropped, not the file
+                untimed.append((lineno, names[timeless], fields[timeless].strip()))
+                continue
+            kept_lines.append((lineno, line))
+            for j, value in enumerate(values):
                 if value is None:
-                    if kinds[j] in ("time", "index"):  # no time for this reading: not a reading
-                        raise InputError(f"expected a number in column {names[j]!r}, found {token.strip()!r}",
-                                         path, line=lineno)
                     # a bad token spoils its cell, never its column (the validation counts it)
                     unparsed.setdefault(names[j], []).append(len(columns[j]))
                     value = float("nan")
                 columns[j].append(value)
-        if declared_count is not None and len(data_lines) < declared_count:
+        if untimed:
+            if len(untimed) * 2 > len(data_lines):
+                lineno, name, token = untimed[0]
+                raise InputError(f"expected a number in column {name!r}, found {token!r}", path, line=lineno)
+            msg = (f"{len(untimed)} reading(s) without a time or number dropped, first at line {untimed[0][0]} "
+                   f"({untimed[0][1]} {untimed[0][2]!r})")
+            notes.append(msg)
+            warnings.warn(f"{path}: {msg}", ReaderWarning)
+        n_declared_found = len(data_lines)
+        data_lines = kept_lines
+        if declared_count is not None and n_declared_found < declared_count:
             # a partial file still holds readings: a warning that says declared and found
-            msg = f"the header declares {declared_count} readings, {len(data_lines)} found (truncated file?)"
+            msg = f"the header declares {declared_count} readings, {n_declared_found} found (truncated file?)"
             notes.append(msg)
             warnings.warn(f"{path}: {msg}", ReaderWarning)
         if len(data_lines) < 3:

@@ -269,3 +269,13 @@ def test_read_does_not_touch_the_input(reader, generated):
     before = path.read_bytes()
     reader.read(path)
     assert path.read_bytes() == before
+
+
+def test_a_reading_without_its_number_is_dropped_not_the_file(registry, tmp_path):
+    path = write(tmp_path, "g.csv", "Keyence LK-G5000\nSampling cycle,1ms\nNo.,OUT1(mm)\n"
+                 "1,+00.1000\n2,+00.1001\nx3,+00.1002\n4,+00.1003\n5,+00.1004\n")
+    with pytest.warns(UserWarning, match=r"1 reading\(s\) without a time or number dropped, first at line 6"):
+        (m,) = registry.read(path, reader="laser_indentation")
+    # t = (No. - 1) x 1 ms for the readings that keep their number
+    np.testing.assert_allclose(m.data["time_s"], [0.0, 0.001, 0.003, 0.004])
+    np.testing.assert_allclose(m.data["indentation_m"], [-0.1000e-3, -0.1001e-3, -0.1003e-3, -0.1004e-3])
