@@ -8,8 +8,8 @@ on G' and G'' independently; without vertical shifts, and with separate Arrheniu
 by b_T, CLI-contract convention). The two coldest isotherms do not overlap their neighbours
 (WLF puts them 5 and 3.2 decades apart with 3-decade windows).
 
-Real data: the ARES-G2 TRIOS export of ``/work/shared/reference/real_exports`` (sample_data keeps a
-copy) and, when the Eplexor reader is installed, the Eplexor export with the vendor's shift list.
+Real data, when ``../shared/reference/real_exports`` lies beside the repository (it is not part of
+labfric): its ARES-G2 TRIOS export and, when the Eplexor reader is installed, the Eplexor export with the vendor's shift list.
 
 Times are the best wall time of a few runs on this machine, and the process CPU time of the best
 run (the machine may be shared); the issue's targets are C1, C2 within 1 %, rms log a_T error
@@ -50,8 +50,8 @@ METHODS = (
      {"robust": "huber", "screen_upturn": True}),
 )
 
-REAL_DIR = Path("/work/shared/reference/real_exports")
-SAMPLE_DIR = Path(__file__).resolve().parents[2] / "sample_data"
+# the real exports are not part of labfric: ../shared/reference/real_exports beside the repository
+REAL_DIR = Path(__file__).resolve().parents[2].parent / "shared" / "reference" / "real_exports"
 
 
 def synthetic(vertical: bool, seed: int):
@@ -191,10 +191,9 @@ def _real_ares_table(quick: bool) -> Table | None:
 
 
 def _eplexor_paths():
-    """(raw, master) Eplexor exports: the reference copies, else the sample_data copies."""
-    candidates = [(REAL_DIR / "freq_Eplexor_raw.xls", REAL_DIR / "freq_Eplexor_master.xls"),
-                  (SAMPLE_DIR / "eplexor_freq_raw.xls", SAMPLE_DIR / "eplexor_freq_master.xls")]
-    return next(((r, m) for r, m in candidates if r.is_file() and m.is_file()), (None, None))
+    """(raw, master) real Eplexor exports of the shared reference folder, or (None, None)."""
+    raw, master = REAL_DIR / "freq_Eplexor_raw.xls", REAL_DIR / "freq_Eplexor_master.xls"
+    return (raw, master) if raw.is_file() and master.is_file() else (None, None)
 
 
 def _real_eplexor_table(quick: bool) -> Table | None:
