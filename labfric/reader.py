@@ -271,6 +271,9 @@ def _workbook_child(path: str, max_cells: int, memory_bytes: int, conn) -> None:
             os.dup2(devnull, 2)
         except OSError:
             pass
+        import faulthandler
+
+        faulthandler.disable()  # an inherited handler (pytest's) would still print the abort's traceback
         try:
             import resource
 

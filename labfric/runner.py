@@ -578,6 +578,22 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
     keys: list[dict[str, str]] = [{} for _ in runs]
     done: set[tuple[int, str]] = set()
     running: dict[str, tuple[Any, list[tuple[int, Any]]]] = {}
+
+    def collect(key: str) -> None:
+        """Record the finished computation of ``key`` in every plan waiting for it."""
+        future, waiters = running.pop(key)
+        try:
+            answer = future.result()
+        except Exception as exc:  # a worker process died (killed, out of memory) or was lost
+            answer = Answer(False, error=f"the worker computing it was lost: {type(exc).__name__}: {exc}")
+        for n, (i, s) in enumerate(waiters):
+            _, scene, outcome = runs[i]
+            _finish_step(store, s, scene, outcome, answer, keys[i], store_it=n == 0)
+            keys[i][s.name] = s.key
+            done.add((i, s.name))
+            outcome.seconds[s.name] = answer.seconds
+            bar.finished(s.name, outcome.status.get(s.name, ""), answer.seconds)
+
     try:
         while pending or running:
             progressed = True
@@ -603,24 +619,16 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
                         bar.finished(s.name, outcome.status.get(s.name, ""), 0.0)
                     else:
                         running[s.key] = (executor.submit(job, say=bar.say), [(i, s)])
+                        if executor.workers == 1:
+                            # computed already, in this process: store it before the next step
+                            # starts, so that a run killed at any point keeps what it finished
+                            collect(s.key)
                 pending = waiting
             if not running:
                 continue
             by_future = {id(future): key for key, (future, _) in running.items()}
             for future in executor.wait_any([future for future, _ in running.values()]):
-                key = by_future[id(future)]
-                _, waiters = running.pop(key)
-                try:
-                    answer = future.result()
-                except Exception as exc:  # a worker process died (killed, out of memory) or was lost
-                    answer = Answer(False, error=f"the worker computing it was lost: {type(exc).__name__}: {exc}")
-                for n, (i, s) in enumerate(waiters):
-                    _, scene, outcome = runs[i]
-                    _finish_step(store, s, scene, outcome, answer, keys[i], store_it=n == 0)
-                    keys[i][s.name] = s.key
-                    done.add((i, s.name))
-                    outcome.seconds[s.name] = answer.seconds
-                    bar.finished(s.name, outcome.status.get(s.name, ""), answer.seconds)
+                collect(by_future[id(future)])
     finally:
         executor.close()
     for plan, _, outcome in runs:

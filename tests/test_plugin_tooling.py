@@ -148,7 +148,8 @@ def test_new_plugin_package_loads_through_its_entry_point(tmp_path, monkeypatch)
 def test_fixtures_for_plugin_authors(labfric_registry, labfric_run, labfric_sample_files, samples):
     # the built-ins are there; sample files are grouped by kind
     assert "ares" in labfric_registry.readers
-    assert samples / "tribometer_en_named.lvm" in labfric_sample_files["friction.run"]
+    # (the installed package's copies: compare by name)
+    assert "tribometer_en_named.lvm" in {p.name for p in labfric_sample_files["friction.run"]}
     assert any(p.name.startswith("zwick") for p in labfric_sample_files["quasistatic.stress_strain"])
     # labfric_run: friction_curve on a bundled run recovers the generator's truth
     # mu(v) = 1.2 - 0.15 log10(v / 0.01)^2 (labfric.samplegen.tribometer) within the 1 % noise

@@ -166,8 +166,8 @@ def _stored_analysis_keys(registry, scene: Path, out: Path) -> set[str]:
 def test_a_killed_sweep_resumes_without_recomputing(registry, tmp_path):
     from labfric.runner import run_scene
 
-    # 8 variants of about half a second each, so that the kill lands mid-way
-    pressures = ", ".join(f"{p:.3g}" for p in [0.05e6 * (k + 1) for k in range(8)])
+    # 12 variants of a few tenths of a second each, so that the kill lands mid-way
+    pressures = ", ".join(f"{p:.3g}" for p in [0.05e6 * (k + 1) for k in range(12)])
     scene = _small_sweep(tmp_path, f'[sweep]\n"conditions.pressure_Pa" = [{pressures}]\n'
                                    '"conditions.speeds_m_s" = [[1e-4, 1e-3, 1e-2, 1e-1, 1.0]]\n')
     scene.write_text(scene.read_text(encoding="utf-8").replace("sine:wavelength=2e-3,amplitude=1e-4",
@@ -186,13 +186,13 @@ def test_a_killed_sweep_resumes_without_recomputing(registry, tmp_path):
     finally:
         proc.wait(timeout=30)
     finished_before = _stored_analysis_keys(registry, scene, out)
-    assert 3 <= len(finished_before) < 8, "the sweep was not killed mid-way"
+    assert 3 <= len(finished_before) < 12, "the sweep was not killed mid-way"
     resumed = run_scene(registry, scene, out=str(out), jobs=2, progress=False, report=False)
     assert not resumed.failed
     recomputed = {resumed.results_json["variants"][i]["keys"][s]
                   for i, o in enumerate(resumed.outcomes) for s in o.executed}
     assert not (recomputed & finished_before)
-    assert len(recomputed) + len(finished_before) == 8
+    assert len(recomputed) + len(finished_before) == 12
     fresh = run_scene(registry, scene, out=str(tmp_path / "fresh"), jobs=2, progress=False, report=False)
     # the same results as an uninterrupted run (which steps were computed differs, by design)
     assert ([_strip(v["results"]) for v in resumed.results_json["variants"]]
