@@ -300,7 +300,7 @@ def run_hysteresis(inputs, params) -> Result:
         scales=params.get("scales") or "combined", static=bool(params.get("static")),
         static_pressures_Pa=params.get("pressures"), depth_points=params.get("depth_points") or 50,
         yeoh=yeoh, substrate=substrate_text, material_info=material_info, temperature=shift,
-        hyperelastic_info=yeoh_info, notes=notes)
+        hyperelastic_info=yeoh_info, notes=notes, progress=getattr(inputs, "say", None))
     solution = solve_hysteresis(problem)
     data = solution.data
     tables = _tables(data, solution.states)

@@ -85,7 +85,7 @@ def _solve_rung(profile, block, pressure_Pa, speeds, resolution, block_length_m,
 
 def solve_fe_ladder(profile, block, pressure_Pa: float, speeds: Sequence[float], tolerance: float,
                     start_elements: int = 8, max_elements: int = 128, block_length_m: float | None = None,
-                    workers: int = 1, max_periods: int = 20, steady_tol: float = 1e-3) -> FECurve:
+                    workers: int = 1, max_periods: int = 20, steady_tol: float = 1e-3, progress=None) -> FECurve:
     """mu(v) of the small-strain FE method at the first rung of the ladder ``start_elements``,
     2x, 4x, ... (``ladder_resolution``) whose estimate |mu_h - mu_2h| / |mu_h| (against the rung
     before) is within ``tolerance`` at every speed, or at ``max_elements`` (then the estimate
@@ -104,6 +104,10 @@ def solve_fe_ladder(profile, block, pressure_Pa: float, speeds: Sequence[float],
         previous = None
         while True:
             t = time.perf_counter()
+            if progress is not None:
+                last = ladder[-1]["max_error_estimate"] if ladder else None
+                progress(f"FE rung {len(ladder) + 1}: {elements} elements per period, {len(speeds)} speed(s)"
+                         + ("" if last is None else f" (estimate so far {last:.2g})"))
             resolution = ladder_resolution(elements)
             states = _solve_rung(profile, block, pressure_Pa, speeds, resolution, block_length_m, max_periods,
                                  steady_tol, pool)

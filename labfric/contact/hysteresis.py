@@ -74,6 +74,8 @@ class HysteresisProblem:
     temperature: dict = field(default_factory=dict)
     hyperelastic_info: dict | None = None
     notes: list[str] = field(default_factory=list)
+    #: hears where the solver is ('spectral rung 3: 4096 points per period ...'); None: silent
+    progress: Any = None
 
 
 @dataclass
@@ -246,8 +248,14 @@ def _solve_spectral(p: HysteresisProblem, block, speeds, notes: list[str], t0: f
                      "contact area = product of the scales' fractions, indentation from the largest scale")
     else:
         groups = [p.terms[0] if len(p.terms) == 1 else SumProfile(tuple(p.terms))]
-    curves = [solve_curve(g, block, pressure, speeds, tolerance=tolerance, resolution=p.resolution, workers=p.workers)
-              for g in groups]
+    def scale_progress(k: int):
+        if p.progress is None:
+            return None
+        return (lambda message: p.progress(f"scale {k + 1} of {len(groups)}: {message}")) if len(groups) > 1 \
+            else p.progress
+
+    curves = [solve_curve(g, block, pressure, speeds, tolerance=tolerance, resolution=p.resolution, workers=p.workers,
+                          progress=scale_progress(k)) for k, g in enumerate(groups)]
     largest = int(np.argmax([g.period_m for g in groups]))
     main = curves[largest]
 
@@ -381,7 +389,8 @@ def _solve_fe(p: HysteresisProblem, block, speeds, notes: list[str], t0: float) 
             from labfric.contact.fe_curve import solve_fe_ladder
 
             curve = solve_fe_ladder(profile, block, pressure, speeds, tolerance, max_elements=FE_LADDER_MAX,
-                                    block_length_m=length, workers=p.workers, steady_tol=min(1e-3, 0.1 * tolerance))
+                                    block_length_m=length, workers=p.workers, steady_tol=min(1e-3, 0.1 * tolerance),
+                                    progress=p.progress)
             resolution = curve.resolution
         else:
             curve = solve_fe_curve(profile, block, pressure, speeds, resolution, block_length_m=length,

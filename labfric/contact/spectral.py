@@ -518,7 +518,7 @@ def error_estimates(fine: list[SteadyContact], middle: list[SteadyContact],
 def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: Sequence[float],
                 tolerance: float = 0.01, resolution: int | None = None,
                 max_resolution: int = 1 << 17, workers: int = 1,
-                solver_tol: float | None = None) -> HysteresisCurve:
+                solver_tol: float | None = None, progress=None) -> HysteresisCurve:
     """mu(v) and the contact state at each speed, to a relative ``tolerance`` on mu.
 
     With ``resolution`` None the grid starts at ``default_start_resolution`` and doubles until
@@ -526,7 +526,8 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
     ``max_resolution`` is reached (then ``converged`` is False). The contact-area fraction
     converges more slowly (about 1/N: its edges jump from cell to cell; many small micro-contacts
     need 1e5 points for 1 %); its estimate is returned, not used to stop. A given ``resolution`` N
-    is solved with N/4 and N/2 once, for the estimates."""
+    is solved with N/4 and N/2 once, for the estimates. ``progress(message)``, when given, hears
+    of each rung as it starts."""
     t0 = time.perf_counter()
     speeds = [float(v) for v in speeds]
     solver_tol = solver_tol if solver_tol is not None else max(1e-9, 1e-3 * tolerance)
@@ -541,6 +542,10 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
 
     def rung(n):
         t = time.perf_counter()
+        if progress is not None:
+            last = ladder[-1]["max_error_estimate"] if ladder else None
+            progress(f"spectral rung {len(ladder) + 1}: {n} points per period, {len(speeds)} speed(s)"
+                     + ("" if last is None else f" (estimate so far {last:.2g})"))
         states = _solve_speeds(profile, block, pressure_Pa, speeds, n, solver_tol, pool=pool)
         estimate = area = None
         if len(rungs) >= 2:
