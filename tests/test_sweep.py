@@ -174,8 +174,11 @@ def test_a_killed_sweep_resumes_without_recomputing(registry, tmp_path):
                                                                  "multi-indenter"), encoding="utf-8")
     out = tmp_path / "killed"
     store = out / "labfric-store.sqlite"
+    # run from the temporary folder: from the repository root, '-m labfric' would find the source
+    # tree's labfric/ (without its instruments and plugins) before the installed package
     proc = subprocess.Popen([sys.executable, "-m", "labfric.cli", "run", str(scene), "--out", str(out),
-                             "--jobs", "1", "--no-report"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             "--jobs", "1", "--no-report"], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            cwd=tmp_path)
     deadline = time.monotonic() + 120
     try:
         while time.monotonic() < deadline and proc.poll() is None:
