@@ -86,8 +86,9 @@ def run(quick: bool = False) -> list[Table]:
     table.notes.append(f"every backend gives the same mu_hys for all {n} variants: {same}")
     table.notes.append(f"this machine: {cores} cores; the pool starts at the first step to compute (fork on Linux)")
     speed_up = wall1 / table.rows[1][3]
-    table.notes.append(f"targets: speed-up of the local pool > 1.5 on {cores} cores: "
-                       + ("met" if speed_up > 1.5 else f"not met ({speed_up:.2f})")
-                       + "; overhead per step < 50 ms: "
-                       + ("met" if all(r[5] < 50 for r in table.rows) else "not met"))
+    # a quick sweep is too short for the pool's start-up to pay off: judged in the full run only
+    table.target(f"speed-up of the local pool > 1.5 on {cores} cores", None if quick else speed_up > 1.5,
+                 f"{speed_up:.2f}" + (" (quick: not judged)" if quick else ""))
+    worst = max(r[5] for r in table.rows)
+    table.target("overhead per step < 50 ms", worst < 50, f"worst {worst:.0f} ms")
     return [table]
