@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-__all__ = ["Job", "Answer", "PluginSpec", "compute", "make_executor", "SerialExecutor", "PoolExecutor",
+__all__ = ["Job", "Answer", "PluginSpec", "compute", "call_analysis", "make_executor", "SerialExecutor", "PoolExecutor",
            "DaskExecutor"]
 
 
@@ -172,20 +172,27 @@ def _read(reg, job: Job):
     return measurements
 
 
-def _analyse(reg, job: Job, say=None):
-    """(result, the upstream results it read)."""
-    from labfric.analysis import Inputs, Result
+def call_analysis(analysis, inputs, params: dict[str, Any]):
+    """``analysis.function(inputs, params)``, checked to be a ``Result`` and made plain JSON."""
+    from labfric.analysis import Result
     from labfric.errors import LabfricError
     from labfric.measurement import jsonable
 
-    analysis = reg.analysis(job.analysis)
-    results = _ReadTracking(job.results)
-    result = analysis.function(Inputs(measurements=job.measurements, results=results, scene=job.scene,
-                                      progress=say), job.params)
+    result = analysis.function(inputs, params)
     if not isinstance(result, Result):
         raise LabfricError(f"analysis {analysis.name} returned {type(result).__name__}, not a Result")
     # the same plain JSON whether fresh or from the store (NaN -> None, arrays -> lists)
     result.data = jsonable(result.data)
+    return result
+
+
+def _analyse(reg, job: Job, say=None):
+    """(result, the upstream results it read)."""
+    from labfric.analysis import Inputs
+
+    results = _ReadTracking(job.results)
+    result = call_analysis(reg.analysis(job.analysis), Inputs(measurements=job.measurements, results=results,
+                                                               scene=job.scene, progress=say), job.params)
     return result, tuple(sorted(results.read))
 
 

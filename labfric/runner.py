@@ -95,12 +95,9 @@ def _load_plain_csv(path: Path):
 
 
 def _call(analysis: Analysis, inputs: Inputs, params: dict[str, Any]) -> Result:
-    result = analysis.function(inputs, params)
-    if not isinstance(result, Result):
-        raise LabfricError(f"analysis {analysis.name} returned {type(result).__name__}, not a Result")
-    # the same plain JSON whether fresh or from the store (NaN -> None, arrays -> lists)
-    result.data = jsonable(result.data)
-    return result
+    from labfric.executor import call_analysis
+
+    return call_analysis(analysis, inputs, params)
 
 
 def _info(analysis: Analysis, params: dict[str, Any], measurements: list, seconds: float) -> dict[str, Any]:
@@ -466,6 +463,17 @@ def check_output_dir(out_dir: Path, files: tuple[str, ...] = (), what: str = "--
         raise UsageError(f"{what} {out_dir}: cannot write there ({exc.strerror or exc})") from None
 
 
+def _check_outputs(out_dir: Path, store_file: Path, report: bool, store_given: bool, inputs: list) -> None:
+    """Before any computation: the outputs can be written (``check_output_dir``; the store too when
+    it is not inside ``out_dir``) and none of them is an input file."""
+    from labfric.fsutil import refuse_inputs
+
+    check_output_dir(out_dir, ("report.html", "results.xlsx", "results.json") if report else ("results.json",))
+    if store_given:  # else the store is inside out_dir, checked above
+        check_output_dir(store_file.parent, (store_file.name,), what="--store")
+    refuse_inputs([out_dir / n for n in ("report.html", "results.xlsx", "results.json")] + [store_file], inputs)
+
+
 def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = None, plan_only: bool = False,
               store_path: str | None = None, report: bool = True, progress: bool = True,
               jobs: int | None = None, scheduler: str | None = None):
@@ -489,14 +497,8 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
         _plan_status(store_file, [outcome])
         return outcome
 
-    from labfric.fsutil import refuse_inputs
-
-    outputs = ("report.html", "results.xlsx", "results.json") if report else ("results.json",)
-    check_output_dir(out_dir, outputs)
-    if store_path or scene.store:  # else the store is inside out_dir, checked above
-        check_output_dir(store_file.parent, (store_file.name,), what="--store")
-    refuse_inputs([out_dir / n for n in ("report.html", "results.xlsx", "results.json")] + [store_file],
-                  [i.file for i in scene.inputs] + [scene.path])
+    _check_outputs(out_dir, store_file, report, bool(store_path or scene.store),
+                   [i.file for i in scene.inputs] + [scene.path])
     store = ResultStore(store_file)
     bar = Progress(len(plan.steps), progress)
     t_steps, cpu_steps = time.perf_counter(), time.process_time()
@@ -798,13 +800,8 @@ def run_sweep(reg, scene_path, raw: dict[str, Any], out: str | None = None, only
         _plan_status(store_file, outcomes)
         return sweep
 
-    from labfric.fsutil import refuse_inputs
-
-    check_output_dir(out_dir, ("report.html", "results.xlsx", "results.json") if report else ("results.json",))
-    if store_path or first.store:
-        check_output_dir(store_file.parent, (store_file.name,), what="--store")
     inputs = sorted({str(i.file) for v in variants for i in v.scene.inputs} | {str(path)})
-    refuse_inputs([out_dir / n for n in ("report.html", "results.xlsx", "results.json")] + [store_file], inputs)
+    _check_outputs(out_dir, store_file, report, bool(store_path or first.store), inputs)
     store = ResultStore(store_file)
     bar = Progress(sum(len(p.steps) for p in plans), progress)
     t_steps = time.perf_counter()

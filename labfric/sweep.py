@@ -12,7 +12,8 @@ mode = "product"                                   # or "zip" (all lists of one 
 ```
 
 Dotted keys may also be written as TOML tables (``[sweep.conditions] pressure_Pa = [...]``). A
-variant's name lists its values (``name=H-CB40, pressure_Pa=260000``); variants share one results store, so a step whose inputs and parameters do not change across
+variant's name lists its values (``name=H-CB40, pressure_Pa=260000``); variants share one
+results store, so a step whose inputs and parameters do not change across
 variants (a DMA master curve when only the pressure is swept) is computed once for all of them.
 """
 
@@ -20,8 +21,7 @@ from __future__ import annotations
 
 import copy
 import itertools
-import re
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -38,8 +38,6 @@ class Variant:
     name: str                      # unique, filesystem-safe-ish label
     settings: dict[str, Any]       # dotted setting -> value of this variant
     scene: Any = None              # labfric.scene.Scene
-    index: int = 0
-    raw: dict = field(default_factory=dict, repr=False)
 
 
 def _flatten(table: dict[str, Any], prefix: str = "") -> dict[str, Any]:
@@ -140,11 +138,5 @@ def expand_sweep(raw: dict[str, Any], path: str | Path) -> list[Variant]:
         names.add(name)
         scene = scene_from_toml(variant_raw, path)
         scene.name = f"{scene.name} [{name}]"
-        variants.append(Variant(name=name, settings=dict(zip(keys, combo)), scene=scene, index=index,
-                                raw=variant_raw))
+        variants.append(Variant(name=name, settings=dict(zip(keys, combo)), scene=scene))
     return variants
-
-
-def slug(name: str) -> str:
-    """A folder name for a variant."""
-    return re.sub(r"[^A-Za-z0-9._=-]+", "_", name).strip("_")[:80] or "variant"

@@ -189,42 +189,18 @@ def _html(sweep, tables: dict[str, Any]) -> str:
 
 
 def _xlsx(path: Path, sweep, tables: dict[str, Any]) -> None:
-    from openpyxl import Workbook
+    """The variants sheet, then one numbered sheet per step's comparison table (the report's
+    workbook writer: numbers as numbers, a frozen header, sized columns)."""
+    from labfric.workbook import Book
+    from labfric.xlsx import write_workbook_file
 
-    from labfric.fsutil import atomic_path
-
-    wb = Workbook(write_only=True)
-    used: set[str] = set()
-
-    def sheet(title: str):
-        base = "".join(c for c in title if c not in "[]:*?/\\")[:31] or "sheet"
-        name, n = base, 2
-        while name.lower() in used:
-            suffix = f" ({n})"
-            name, n = base[:31 - len(suffix)] + suffix, n + 1
-        used.add(name.lower())
-        return wb.create_sheet(name)
-
-    ws = sheet("variants")
+    book = Book()
     keys = list(sweep.variants[0].settings)
-    ws.append(["variant", *keys, "failed steps"])
-    for v, o in zip(sweep.variants, sweep.outcomes):
-        ws.append([v.name, *[_cell(v.settings[k]) for k in keys], len(o.failed)])
-    for step, table in tables.items():
-        ws = sheet(step)
-        ws.append([str(c) for c in table.columns])
-        for rec in table.itertuples(index=False):
-            ws.append([_cell(x) for x in rec])
-    with atomic_path(path) as tmp:
-        wb.save(tmp)
-
-
-def _cell(v: Any) -> Any:
-    if v is None or (isinstance(v, float) and not math.isfinite(v)):
-        return None
-    if isinstance(v, (int, float, str, bool)):
-        return v
-    return json.dumps(v) if isinstance(v, (list, dict)) else str(v)
+    rows = [[v.name, *[v.settings[k] for k in keys], len(o.failed)] for v, o in zip(sweep.variants, sweep.outcomes)]
+    book.sheet("variants", ["variant", *keys, "failed steps"], rows)
+    for n, (step, table) in enumerate(tables.items(), start=1):
+        book.sheet(f"{n} {step}", [str(c) for c in table.columns], [list(rec) for rec in table.itertuples(index=False)])
+    write_workbook_file(path, book.sheets)
 
 
 def write_sweep_outputs(out_dir: Path, sweep, reg, report: bool = True) -> list[Path]:

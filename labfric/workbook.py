@@ -81,7 +81,7 @@ def flatten_record(record: Any, prefix: str = "") -> list[tuple[str, Any]]:
     return out
 
 
-class _Book:
+class Book:
     """Sheets (name, XML) in order, with numbered readable names and a proper header."""
 
     def __init__(self):
@@ -146,7 +146,7 @@ def _equal(a: Any, b: Any) -> bool:
 def write_workbook(path: Path, view, summaries: dict[str, list], cache_dir: Path | None = None) -> None:
     """``view``: a ``labfric.report.RunView``; ``summaries``: step -> its headline rows. With
     ``cache_dir``, each result's sheets are kept there by the step's key and reused."""
-    book = _Book()
+    book = Book()
     # summary: the same key results as the report's summary, one row per value
     rows = []
     for step, lines in summaries.items():
@@ -180,7 +180,7 @@ def write_workbook(path: Path, view, summaries: dict[str, list], cache_dir: Path
         key = steps_by_name[name].key if name in steps_by_name else ""
         cached = _cached_sheets(cache_dir, key, n, name)
         if cached is None:
-            step_book = _Book()
+            step_book = Book()
             meta = []
             step_book.sheet(f"{n} {name}", ["key", "value"], [[k, v] for k, v in scalars], widths=[48, 24])
             meta.append("every scalar of the result, flattened")
@@ -210,7 +210,7 @@ def write_workbook(path: Path, view, summaries: dict[str, list], cache_dir: Path
     book.sheet("index", ["sheet", "step", "holds"], index_rows, widths=[34, 24, 60])
     book.sheet(*run_sheet, widths=[26, 10, 22, 9, 14, 80])
     head = book.sheets
-    book = _Book()
+    book = Book()
     prow = []
     for s in view.steps:
         if s.is_read:
