@@ -9,7 +9,8 @@ steps that depend on it:
   LabVIEW file), and the input's condition label when the scene gives one. A file that cannot be
   read has ``unreadable_key`` (its path): it is never found in the store.
 - an **analysis step** has a *base key* (``analysis_base_key``): its name and version, the resolved
-  parameters, the content hashes of file parameters, the keys of its read steps, the names of the
+  parameters (a file parameter as the scene writes it, so a copied scene folder keeps its keys), the
+  content hashes of file parameters, the keys of its read steps, the names of the
   upstream results it is given and the scene tables it reads (``Analysis.scene_keys``). Its key
   (``analysis_key``) is the base plus the keys of the upstream steps it is given.
 

@@ -302,6 +302,7 @@ def analysis_step(graph: StepGraph, name: str, given: dict[str, str], rsteps: li
     content is part of the key."""
     analysis, scene = graph.analyses[name], graph.scene
     params = dict(graph.params(name))
+    key_params = dict(params)  # a file as the scene names it: a copied scene folder keeps its keys
     file_hashes = {}
     for p in analysis.parameters:
         value = params.get(p.name)
@@ -312,7 +313,7 @@ def analysis_step(graph: StepGraph, name: str, given: dict[str, str], rsteps: li
                 file_hashes[p.name] = sha256_path(candidate)
     s = AnalysisStep(name=name, analysis=analysis, params=params, reads=[r.name for r in rsteps],
                      upstream=dict(given), implicit=graph.steps[name].implicit)
-    s.base_key = analysis_base_key(analysis, params, file_hashes, [r.key for r in rsteps], list(given),
+    s.base_key = analysis_base_key(analysis, key_params, file_hashes, [r.key for r in rsteps], list(given),
                                    scene_context_key(analysis, scene.context))
     s.key = analysis_key(s.base_key, {r: upstream_keys[st] for r, st in given.items()})
     return s

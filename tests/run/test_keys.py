@@ -45,6 +45,7 @@ def _pick(inputs, params):
 def register_analyses():
     return [Analysis(name="beta", function=_value, parameters=(Parameter("k", 1.0),)),
             Analysis(name="gamma", function=_value, parameters=(Parameter("k", 1.0),)),
+            Analysis(name="table", function=_value, parameters=(Parameter("k", 1.0), Parameter("table", None, type="path"))),
             # reads the one result its parameter names
             Analysis(name="pick", function=_pick, uses=("beta", "gamma"), reads=lambda p: (p["source"],),
                      parameters=(Parameter("source", "beta", type="str", choices=("beta", "gamma")),))]
@@ -89,6 +90,28 @@ def test_a_step_is_given_and_keyed_on_the_results_it_declares(toy_registry, tmp_
     assert other.by_name("pick").upstream == {"gamma": "gamma"}
     assert other.by_name("pick").key == analysis_key(other.by_name("pick").base_key,
                                                      {"gamma": other.by_name("gamma").key})
+
+
+def test_a_file_parameter_is_keyed_on_its_content_and_name_not_on_where_the_scene_folder_lies(toy_registry, tmp_path):
+    """A scene folder copied elsewhere (to a colleague, to an archive) keeps its keys, so its results
+    are found in a shared store; editing the file's content changes the key."""
+    body = """
+        [steps.t]
+        analysis = "table"
+        params = { table = "liquids.csv" }
+        """
+
+    def key_in(folder, content):
+        folder.mkdir(exist_ok=True)
+        (folder / "liquids.csv").write_text(content)
+        plan = _plan(toy_registry, folder / "scene.toml", body)
+        step = next(s for s in plan.steps if s.name == "t")
+        assert step.params["table"] == str(folder / "liquids.csv")  # the analysis gets the resolved path
+        return step.key
+
+    here = key_in(tmp_path / "here", "water,72.8\n")
+    assert key_in(tmp_path / "copied", "water,72.8\n") == here
+    assert key_in(tmp_path / "edited", "water,72.9\n") != here
 
 
 def test_the_run_gives_an_analysis_only_what_it_declares(toy_registry, tmp_path):
