@@ -299,11 +299,8 @@ def cmd_analyze(args) -> int:
     result, analysis = analyze_files(
         reg, args.name, args.inputs, _key_values(args.param, "param"),
         reader=args.reader, options=_key_values(args.option, "option"), out=args.out)
-    from labfric.run.plausible import is_plausibility_warning
-
-    for w in dict.fromkeys(result.warnings):  # on stderr too, whatever stdout is piped into
-        if is_plausibility_warning(w):
-            print(f"labfric: warning: {w}", file=sys.stderr)
+    for w in dict.fromkeys(result.warnings):  # every one on stderr, as `labfric run` prints them,
+        print(f"labfric: warning: {w}", file=sys.stderr)  # whatever stdout is piped into
     if args.json:
         print(json.dumps(result.to_json(), indent=2, ensure_ascii=False))
     else:

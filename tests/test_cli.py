@@ -298,3 +298,27 @@ def test_export_abaqus_errors(cli, tmp_path):
     assert r.code == 2 and "neither a Yeoh" in r.err
     r = cli("export", "abaqus", tmp_path / "nope.json")
     assert r.code == 2 and "no such results file" in r.err
+
+
+WARNING_PLUGIN = '''\
+from labfric import hookimpl
+from labfric.analysis import Analysis, Result
+
+
+def _doubtful(inputs, params):
+    return Result(data={"x": 1.0}, warnings=["the fit reached its iteration limit (200)"])
+
+
+@hookimpl
+def register_analyses():
+    return [Analysis(name="doubtful", function=_doubtful)]
+'''
+
+
+@pytest.mark.parametrize("mode", [[], ["--json"]])
+def test_analyze_prints_every_warning_on_stderr_as_run_does(cli, tmp_path, mode):
+    """Not only the plausibility ones: a script that pipes stdout still sees a step's doubt."""
+    (tmp_path / "warns.py").write_text(WARNING_PLUGIN, encoding="utf-8")
+    r = cli("--plugins-dir", str(tmp_path), "analyze", "doubtful", *mode)
+    assert r.code == 0, r.err
+    assert "labfric: warning: the fit reached its iteration limit (200)" in r.err
