@@ -22,6 +22,10 @@ Files:
   ``--option pixel_pitch_m``).
 * ``ir_camera_single_frame.csv``: one frame at ``SINGLE_FRAME_TIME_S``, ``TempUnit=K``, semicolon
   separated with a trailing semicolon, decimal comma, RecTime without milliseconds.
+* ``ir_camera_lubricated/wet_0001.asc`` .. ``wet_0008.asc``: the lubricated multi-indenter at
+  100 mm/s, whose truth is the thesis' reported heat build-up (section 4.6.2: about 7 K steady, with
+  the power of its FE friction, Eq. 107, and its thermal data), written from Eq. 117; see the block
+  above ``lubricated_field``.
 """
 
 from __future__ import annotations
@@ -99,33 +103,62 @@ def write(out: Path, rng: np.random.Generator) -> list[Path]:
     return written + write_lubricated(out, rng)
 
 
-# --- a lubricated sequence: the heat build-up of the hysteresis losses (issue 12) -----------------
+# --- a lubricated sequence: the heat build-up the thesis reports (section 4.6.2, issue 19) --------
 #
 # Truth: the camera looks at the side of the H-CB40 block sliding in water on the multi-indenter at
-# 100 mm/s; the interface is the bottom row, pixel pitch PIXEL_PITCH_M, so row HEIGHT - 1 - j shows
-# the depth y = j * PIXEL_PITCH_M. The heat source is the one labfric's hysteresis step of the demo
-# scene fits to its dissipation profile at 0.1 m/s, Q(y) = LUBRICATED_Q0_W_M3 exp(-LUBRICATED_A_1_M y),
-# in a semi-infinite block whose surface the water holds at T_WATER_C (thesis Eqs. 115-117, Table 17
-# rubber: K = 0.23 W/(m K), k = K / (rho c)); the field is the same along the block (x):
-#     T(x, y, t) = T_WATER_C + dT(y, t)   (labfric.models.heat_buildup.temperature_rise_fixed)
-# plus the camera's NETD_K noise. Frames at LUBRICATED_TIMES_S in ``ir_camera_lubricated/``.
+# 100 mm/s and 0.26 MPa; the interface is the bottom row, pixel pitch PIXEL_PITCH_M, so row
+# HEIGHT - 1 - j shows the depth y = j * PIXEL_PITCH_M. The field is the same along the block (x):
+#     T(x, y, t) = T_WATER_C + dT(y, t)
+# plus the camera's NETD_K noise, frames at LUBRICATED_TIMES_S in ``ir_camera_lubricated/``.
+#
+# dT is Eq. 117 of the thesis (Carslaw & Jaeger section 2.14: a semi-infinite solid whose surface
+# the water holds at T_WATER_C, Eq. 116, with the source Q(y) = Q0 exp(-a y) constant from t = 0),
+# evaluated here on its own (``_eq117``), not by labfric's heat build-up model. Nothing in it comes
+# from labfric's computed output; every number is a figure the thesis reports:
+# - the power per nominal area, Q0 / a = mu sigma0 v: mu = 0.3717, the thesis' FE hysteresis
+#   friction on this multi-indenter (Eq. 107), sigma0 = 0.26 MPa, v = 0.1 m/s;
+# - the decay rate a such that the steady rise Q0 / (K a^2) = mu sigma0 v / (K a) is the thesis'
+#   THESIS_RISE_K = 7 K (section 4.6.2, Fig. 192: "in the case of the multi-indenter was 7 degC"; the
+#   thesis' source is constant in time, so its figure is taken as the steady state): 1/a = 0.167 mm;
+# - K = 0.230 W/(m K) and k = 1.16e-7 m^2/s, the values the thesis' text uses for H-CB40.
+# What the thesis does not give (Q0 and a separately, the time of its figure) is fixed by those
+# assumptions; a camera at 0.2 mm per pixel sees the hottest row a few pixels deep.
 
-LUBRICATED_Q0_W_M3 = 8508149.069982164
-LUBRICATED_A_1_M = 4726.221219155551
+THESIS_MU_HYS = 0.3717
+THESIS_PRESSURE_PA = 0.26e6
+THESIS_SPEED_M_S = 0.1
+THESIS_RISE_K = 7.0
+RUBBER_CONDUCTIVITY_W_MK = 0.230
+RUBBER_DIFFUSIVITY_M2_S = 1.16e-7
+LUBRICATED_POWER_W_M2 = THESIS_MU_HYS * THESIS_PRESSURE_PA * THESIS_SPEED_M_S
+LUBRICATED_A_1_M = LUBRICATED_POWER_W_M2 / (RUBBER_CONDUCTIVITY_W_MK * THESIS_RISE_K)
+LUBRICATED_Q0_W_M3 = LUBRICATED_POWER_W_M2 * LUBRICATED_A_1_M
 T_WATER_C = 20.0
-RUBBER_CONDUCTIVITY_W_MK = 0.23
-RUBBER_DIFFUSIVITY_M2_S = 0.23 / (1880.0 * 1200.0)
 LUBRICATED_TIMES_S = (0.0, 1.0, 2.0, 5.0, 10.0, 20.0, 40.0, 80.0)
 LUBRICATED_START = datetime(2018, 3, 23, 9, 41, 12, 500000)
 
 
-def lubricated_field(t_s: float) -> np.ndarray:
-    from labfric.models.heat_buildup import temperature_rise_fixed
+def _eq117(y: np.ndarray, t_s: float) -> np.ndarray:
+    """The thesis' Eq. 117 with exp(.) erfc(.) written as erfcx(.) exp(-w^2) (no overflow at
+    a sqrt(k t) >> 1); the first product's argument u - w is >= 0 on the camera's rows after 0.1 s."""
+    from scipy.special import erf, erfc, erfcx
 
+    if t_s <= 0:
+        return np.zeros_like(y)
+    a, k = LUBRICATED_A_1_M, RUBBER_DIFFUSIVITY_M2_S
+    root = np.sqrt(k * t_s)
+    u, w = a * root, y / (2.0 * root)
+    # exp(u^2 - a y) erfc(u - w) = exp(-w^2) erfcx(u - w), as u^2 - a y = (u - w)^2 - w^2
+    first = np.where(u - w >= 0, np.exp(-w * w) * erfcx(np.maximum(u - w, 0.0)),
+                     np.exp(u * u - a * y) * erfc(np.minimum(u - w, 0.0)))
+    second = np.exp(-w * w) * erfcx(u + w)
+    scale = LUBRICATED_Q0_W_M3 / (RUBBER_CONDUCTIVITY_W_MK * a * a)
+    return scale * (-erf(w) + 1.0 - np.exp(-a * y) + 0.5 * first - 0.5 * second)
+
+
+def lubricated_field(t_s: float) -> np.ndarray:
     depth = (HEIGHT - 1 - np.arange(HEIGHT)) * PIXEL_PITCH_M
-    rise = temperature_rise_fixed(depth, t_s, LUBRICATED_Q0_W_M3, LUBRICATED_A_1_M, RUBBER_CONDUCTIVITY_W_MK,
-                                  RUBBER_DIFFUSIVITY_M2_S)
-    return T_WATER_C + np.repeat(rise[:, None], WIDTH, axis=1)
+    return T_WATER_C + np.repeat(_eq117(depth.astype(float), float(t_s))[:, None], WIDTH, axis=1)
 
 
 def write_lubricated(out: Path, rng: np.random.Generator) -> list[Path]:
