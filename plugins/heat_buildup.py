@@ -42,7 +42,11 @@ against the power); with IR frames (``thermal.frames``) ``ir``
 {``max_rise_K`` [{``time_s``, ``delta_T_K``, ``row_median_K``}] (hottest pixel, and the hottest
 row's median along the block, minus the first frame's median),
 ``leading_edge_K``, ``trailing_edge_K`` (the rise of the interface row's first and last
-``edge_pixels`` columns in the last frame; ``trailing_edge`` says which side trails)}.
+``edge_pixels`` columns in the last frame; ``trailing_edge`` says which side trails),
+``comparison`` [{``time_s``, ``measured_K`` (the hottest row's median), ``predicted_K`` (the largest
+predicted rise over the camera rows' depths, row j at j pixel pitches), ``difference_K`` (measured -
+predicted), ``ratio`` (predicted / measured)}] per frame after the first, ``last_frame`` (its last
+row)}: the difference is reported as it is, nothing is fitted to the camera.
 """
 
 from __future__ import annotations
@@ -160,7 +164,29 @@ def _ir(measurements: list, params: dict) -> dict | None:
     return {"max_rise_K": [{"time_s": float(a), "delta_T_K": float(np.nanmax(f) - base),
                             "row_median_K": float(np.nanmax(np.nanmedian(f, axis=1)) - base)} for a, f in zip(t, stack)],
             "leading_edge_K": leading, "trailing_edge_K": trailing, "baseline_C": base,
-            "measurement": m.label, "n_frames": int(stack.shape[0])}
+            "measurement": m.label, "n_frames": int(stack.shape[0]),
+            "pixel_pitch_m": m.metadata.get("pixel_pitch_m"), "height": int(stack.shape[1])}
+
+
+def _ir_comparison(ir: dict, Q0: float, a: float, K: float, k: float, boundary: str) -> list[dict]:
+    """The prediction where the camera looks: per frame after the first, the largest predicted rise
+    over the rows' depths (row j above the interface at j pixel pitches) beside the camera's hottest
+    row (its median along the block), and the difference measured minus predicted."""
+    pitch, height = ir.get("pixel_pitch_m"), ir.get("height")
+    if not (pitch and height):
+        return []
+    depths = np.arange(int(height)) * float(pitch)
+    rows = []
+    for frame in ir["max_rise_K"]:
+        t = frame["time_s"]
+        if not t > 0:
+            continue
+        predicted = float(np.max(temperature_rise(depths, t, Q0, a, K, k, boundary)))
+        measured = frame["row_median_K"]
+        rows.append({"time_s": t, "measured_K": measured, "predicted_K": predicted,
+                     "difference_K": measured - predicted,
+                     "ratio": predicted / measured if measured > 0 else None})
+    return rows
 
 
 def heat_buildup(inputs: Inputs, params: dict) -> Result:
@@ -195,6 +221,14 @@ def heat_buildup(inputs: Inputs, params: dict) -> Result:
         dT = temperature_rise(np.asarray(depths, float), float(tt), src["Q0_W_m3"], a, K, k, boundary)
         profiles += [{"time_s": float(tt), "depth_m": float(y), "delta_T_K": float(v)} for y, v in zip(depths, dT)]
     ir = _ir(inputs.of_kind("thermal.frames"), params)
+    if ir:
+        ir["comparison"] = _ir_comparison(ir, src["Q0_W_m3"], a, K, k, boundary)
+        last = ir["comparison"][-1] if ir["comparison"] else None
+        ir["last_frame"] = last
+        if last and last["ratio"] is not None and not 1 / 1.5 <= last["ratio"] <= 1.5:
+            warnings.append(f"the predicted rise on the camera's rows at {last['time_s']:.3g} s, "
+                            f"{last['predicted_K']:.3g} K, is {100 * last['ratio']:.0f} % of the IR camera's "
+                            f"{last['measured_K']:.3g} K (hottest row): outside a factor 1.5")
     data = {"Q0_W_m3": src["Q0_W_m3"], "a_1_m": a, "decay_length_m": 1.0 / a, "source": src["source"],
             "speed_m_s": src["speed_m_s"], "fit_r_squared": src["r_squared"], "conductivity_W_mK": K,
             "source_model": src["source_model"], "power_W_m2": src.get("power_W_m2"),
@@ -212,6 +246,10 @@ def heat_buildup(inputs: Inputs, params: dict) -> Result:
                                                                  "delta_T_K": "rise (K)"})}
     if ir:
         tables["ir"] = pd.DataFrame(ir["max_rise_K"]).rename(columns={"time_s": "time (s)", "delta_T_K": "max rise (K)"})
+        if ir["comparison"]:
+            tables["ir_comparison"] = pd.DataFrame(ir["comparison"]).rename(columns={
+                "time_s": "time (s)", "measured_K": "IR hottest row (K)", "predicted_K": "predicted on the rows (K)",
+                "difference_K": "measured - predicted (K)", "ratio": "predicted / measured"})
     return Result(data=data, tables=tables, warnings=warnings)
 
 
@@ -251,6 +289,13 @@ def report(result: Result) -> ReportSection:
               f"after {d['ir']['max_rise_K'][-1]['time_s']:.3g} s; trailing edge {d['ir']['trailing_edge_K']:+.2f} K, "
               f"leading edge {d['ir']['leading_edge_K']:+.2f} K (rise over the first frame; a negative rise is a "
               "cooler edge).")
+        last = d["ir"].get("last_frame")
+        if last:
+            ir += (f" Against the prediction on the camera's rows at {last['time_s']:.3g} s: measured (hottest row) "
+                   f"{last['measured_K']:+.2f} K, predicted {last['predicted_K']:+.2f} K, measured - predicted "
+                   f"{last['difference_K']:+.2f} K"
+                   + ("" if last["ratio"] is None else f" (the prediction is {100 * last['ratio']:.0f} % of the measured)")
+                   + ".")
     at = "" if d["speed_m_s"] is None else f" at {d['speed_m_s']:g} m/s"
     if d.get("power_W_m2"):
         if d.get("power_source") == "parameter mu_hys":
@@ -267,7 +312,9 @@ def report(result: Result) -> ReportSection:
     return ReportSection(title="Heat build-up", html=html, order=30,
                          figures=[("Predicted temperature rise against time (and IR), and against depth",
                                    plot(result)["heat_buildup"])],
-                         tables=[("Largest rise over depth against time", result.tables["max_rise"])])
+                         tables=[("Largest rise over depth against time", result.tables["max_rise"])]
+                         + ([("IR camera against the prediction on its rows", result.tables["ir_comparison"])]
+                            if "ir_comparison" in result.tables else []))
 
 
 ANALYSIS = Analysis(
@@ -277,7 +324,7 @@ ANALYSIS = Analysis(
               {"path": "decay_length_m", "label": "decay length 1/a", "unit": "mm", "scale": 1e3},
               {"path": "speed_m_s", "label": "at speed", "unit": "m/s"}),
     function=heat_buildup,
-    version="2",
+    version="3",
     description="temperature rise from the hysteresis losses (Eqs. 115-117) and the IR camera's heating",
     inputs=("thermal.frames",),
     uses=("hysteresis",),

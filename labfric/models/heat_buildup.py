@@ -162,3 +162,74 @@ def diffusivity_from(conductivity: float, specific_heat: float, density: float) 
     if not (conductivity > 0 and specific_heat > 0 and density > 0):
         raise InputError("heat build-up: conductivity, specific heat and density must be > 0")
     return conductivity / (specific_heat * density)
+
+
+# --- two length scales (issue 19): the multi-indenter's micro wave inside the macro contact -------
+#
+# The thesis (section 4.3.2) superposes the multi-indenter's 2 mm macro wave and its 20 um / 8 um
+# micro wave. The micro wave is excited only inside the macro contact (area fraction f), where the
+# local mean pressure is sigma0 / f, so per nominal area it adds the power f mu_micro (sigma0 / f) v
+# = mu_micro sigma0 v (mu_micro solved at the local pressure) and the dissipation density f q_micro(y).
+# Eq. 115 is linear in Q, so the rise of the summed source Q0_1 exp(-a_1 y) + Q0_2 exp(-a_2 y) is the
+# sum of Eq. 117 for each term: exact. The thesis' own procedure (section 4.6.2) instead fits one
+# exponential to the total density (R^2 about 0.92 in its FE); ``single_exponential_fit`` does that
+# with the power kept exact (Q0 = P a), and says by R^2 how far the sum is from one exponential.
+
+
+def micro_in_macro_contact(depth_m, q_local_W_m3, mu_micro_local: float, local_pressure_Pa: float,
+                           contact_fraction: float, speed_m_s: float) -> dict:
+    """The micro wave's source per nominal area from its solution under the macro contact's local
+    pressure: the profile f q_local(y), the power f mu_micro p_local v (= mu_micro sigma0 v when
+    p_local = sigma0 / f), as ``source_from_profile`` (moments) returns it."""
+    if not 0 < contact_fraction <= 1:
+        raise InputError(f"heat build-up: the macro contact fraction must be in (0, 1], got {contact_fraction}")
+    if not (mu_micro_local >= 0 and local_pressure_Pa > 0 and speed_m_s > 0):
+        raise InputError("heat build-up: the micro wave needs mu >= 0, a local pressure > 0 and a speed > 0")
+    power = contact_fraction * mu_micro_local * local_pressure_Pa * speed_m_s
+    return source_from_profile(depth_m, contact_fraction * np.asarray(q_local_W_m3, float), power, "moments")
+
+
+def superposed_rise(y, t, terms, conductivity: float, diffusivity: float, boundary: str = "fixed"):
+    """dT (K) of the source sum_i Q0_i exp(-a_i y), ``terms`` [(Q0_i, a_i)]: the sum of each term's
+    rise (Eq. 115 is linear)."""
+    return sum(temperature_rise(y, t, Q0, a, conductivity, diffusivity, boundary) for Q0, a in terms)
+
+
+def single_exponential_fit(depth_m, q_W_m3, power_W_m2: float, floor: float = 1e-4) -> dict:
+    """One exponential q ~ Q0 exp(-a y) through a (summed) dissipation profile, the thesis' procedure:
+    a from least squares on ln q over the depths where q >= ``floor`` max q, R^2 on ln q there, and
+    Q0 = P a so that Q0 / a is the dissipated power P (the energy balance kept exact)."""
+    y = np.asarray(depth_m, float)
+    q = np.asarray(q_W_m3, float)
+    keep = np.isfinite(y) & np.isfinite(q) & (q > 0)
+    y, q = y[keep], q[keep]
+    if y.size < 3:
+        raise InputError("heat build-up: the profile needs at least 3 depths with q > 0 for an exponential fit")
+    keep = q >= floor * q.max()
+    slope, intercept = np.polyfit(y[keep], np.log(q[keep]), 1)
+    if not slope < 0:
+        raise InputError("heat build-up: the dissipation profile does not decay with depth; no exponential fit")
+    ln_q = np.log(q[keep])
+    resid = ln_q - (intercept + slope * y[keep])
+    r2 = 1.0 - float(np.sum(resid**2) / np.sum((ln_q - ln_q.mean())**2))
+    a = float(-slope)
+    return {"a_1_m": a, "Q0_W_m3": float(power_W_m2) * a, "r_squared": r2, "power_W_m2": float(power_W_m2),
+            "fitted_Q0_W_m3": float(np.exp(intercept))}
+
+
+def summed_profile(profiles) -> tuple[np.ndarray, np.ndarray]:
+    """The sum of dissipation profiles [(depth_m, q_W_m3)] on the union of their depths (log-log
+    interpolation inside each profile; above its first depth a profile keeps its first value,
+    below its last it is 0)."""
+    y = np.unique(np.concatenate([np.asarray(d, float) for d, _ in profiles]))
+    y = y[y > 0]
+    total = np.zeros_like(y)
+    for d, q in profiles:
+        d, q = np.asarray(d, float), np.maximum(np.asarray(q, float), 1e-300)
+        order = np.argsort(d)
+        d, q = d[order], q[order]
+        ok = d > 0
+        part = np.exp(np.interp(np.log(y), np.log(d[ok]), np.log(q[ok])))
+        part[y > d[ok][-1]] = 0.0
+        total += part
+    return y, total

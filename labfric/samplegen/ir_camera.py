@@ -148,9 +148,10 @@ def _eq117(y: np.ndarray, t_s: float) -> np.ndarray:
     a, k = LUBRICATED_A_1_M, RUBBER_DIFFUSIVITY_M2_S
     root = np.sqrt(k * t_s)
     u, w = a * root, y / (2.0 * root)
-    # exp(u^2 - a y) erfc(u - w) = exp(-w^2) erfcx(u - w), as u^2 - a y = (u - w)^2 - w^2
+    # exp(u^2 - a y) erfc(u - w) = exp(-w^2) erfcx(u - w), as u^2 - a y = (u - w)^2 - w^2; where
+    # u < w the exponent u^2 - 2 u w is < 0 (the clip only spares the rows the other branch takes)
     first = np.where(u - w >= 0, np.exp(-w * w) * erfcx(np.maximum(u - w, 0.0)),
-                     np.exp(u * u - a * y) * erfc(np.minimum(u - w, 0.0)))
+                     np.exp(np.minimum(u * u - a * y, 0.0)) * erfc(np.minimum(u - w, 0.0)))
     second = np.exp(-w * w) * erfcx(u + w)
     scale = LUBRICATED_Q0_W_M3 / (RUBBER_CONDUCTIVITY_W_MK * a * a)
     return scale * (-erf(w) + 1.0 - np.exp(-a * y) + 0.5 * first - 0.5 * second)

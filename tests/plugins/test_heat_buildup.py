@@ -106,6 +106,46 @@ def test_plugin_reads_the_lubricated_ir_sequence(registry, samples):
     # the prediction on the pixel rows is the truth the frames were made from
     pred = {m_["time_s"]: m_["delta_T_K"] for m_ in r.data["max_rise_K"]}
     assert pred[80.0] >= last - 1e-9
+    # the comparison on the camera's rows: the same source, so measured = predicted within the noise
+    cmp = ir["comparison"]
+    assert [c["time_s"] for c in cmp] == list(truth.LUBRICATED_TIMES_S[1:])
+    assert all(abs(c["difference_K"]) < truth.NETD_K for c in cmp)
+    assert ir["last_frame"]["predicted_K"] == pytest.approx(last, rel=1e-9)
+    assert not any("factor 1.5" in w for w in r.warnings)
+
+
+def test_lubricated_ir_truth_is_the_thesis_reported_7_K():
+    """The lubricated frames' truth from the thesis' figures alone: power mu sigma0 v with its FE
+    friction (Eq. 107: 0.3717, 0.26 MPa, 0.1 m/s), steady rise 7 K (section 4.6.2), K = 0.230 W/(m K),
+    k = 1.16e-7 m^2/s; late in time the frames' truth approaches 7 K deep in the block."""
+    from labfric.samplegen import ir_camera as truth
+
+    power = 0.3717 * 0.26e6 * 0.1
+    assert truth.LUBRICATED_Q0_W_M3 / truth.LUBRICATED_A_1_M == pytest.approx(power)
+    assert steady_rise_K(truth.LUBRICATED_Q0_W_M3, truth.LUBRICATED_A_1_M, 0.230) == pytest.approx(7.0)
+    assert truth.RUBBER_DIFFUSIVITY_M2_S == 1.16e-7
+    # the truth's own Eq. 117 against labfric's: two codings of one closed form
+    depth = (truth.HEIGHT - 1 - np.arange(truth.HEIGHT)) * truth.PIXEL_PITCH_M
+    for t in (1.0, 80.0):
+        mine = temperature_rise_fixed(depth, t, truth.LUBRICATED_Q0_W_M3, truth.LUBRICATED_A_1_M, 0.230, 1.16e-7)
+        assert truth.lubricated_field(t)[:, 0] - truth.T_WATER_C == pytest.approx(mine, rel=1e-9, abs=1e-12)
+    # deep and late (erf(y / 2 sqrt(k t)) ~ 1e-4): the steady 7 K
+    assert float(truth._eq117(np.array([1e-2]), 1e10)[0]) == pytest.approx(7.0, rel=1e-3)
+
+
+def test_plugin_reports_the_difference_to_the_ir_camera(registry, samples):
+    """A quarter of the truth's power (the solver's friction on the macro wave alone is about a quarter
+    of the thesis' FE one): the prediction on the camera's rows a quarter of the measured rise, and
+    a warning that names it."""
+    from labfric.samplegen import ir_camera as truth
+
+    (m,) = registry.read(samples / "ir_camera_lubricated", reader="ir_camera")
+    r = _run({}, [m], Q0=truth.LUBRICATED_Q0_W_M3 / 4, decay_length=1 / truth.LUBRICATED_A_1_M,
+             conductivity=truth.RUBBER_CONDUCTIVITY_W_MK, diffusivity=truth.RUBBER_DIFFUSIVITY_M2_S, time=[80.0])
+    last = r.data["ir"]["last_frame"]
+    assert last["ratio"] == pytest.approx(0.25, abs=0.01)
+    assert last["difference_K"] == pytest.approx(0.75 * last["measured_K"], abs=truth.NETD_K)
+    assert any("25 % of the IR camera" in w for w in r.warnings)
 
 
 def test_plugin_leading_and_trailing_edge_of_the_dry_sequence(registry, samples):
