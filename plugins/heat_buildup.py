@@ -31,6 +31,25 @@ thesis' FE friction (``mu_hys = 0.3717``: the solver's profile scaled to that po
 the difference is the hysteresis solver's friction, not the heat conduction. ``fit`` is the
 thesis' own procedure; ``moments`` (default) keeps the energy balance the thesis' fit need not.
 
+The micro wave (``micro``, issue 19). The thesis computes the multi-indenter's hysteresis as the
+superposition of the macro wave and its 20 um / 8 um micro wave (section 4.3.2) and names "higher
+local strain" for the multi-indenter's larger heating (4.6.2). With ``micro`` the fine scale is
+solved alone (the spectral solver, the step's ``prony`` and ``mastering`` results, the macro step's
+temperature, block and tolerance) under the macro contact's local mean pressure sigma0 / f (f the
+macro result's contact area fraction at that speed; the pressure under the tips is not uniform:
+its mean is the first-order choice), where alone it is excited: per nominal area it adds the
+density f q_micro(y) and the power f mu_local (sigma0 / f) v = mu_local sigma0 v
+(``labfric.models.heat_buildup.micro_in_macro_contact``). Each scale is its own exponential term
+(``moments``: its power at its own mean depth) and the rise is their sum (Eq. 115 is linear), so
+the steady rise (1/K) int y q dy stays exact; ``single_exponential`` reports the thesis' procedure
+as well, one exponential through the summed density (R^2 on ln q) with Q0/a the total power, and
+``source_model=fit`` uses it. Measured on the demo (``heat_mi_micro``): the micro wave at 2.96 MPa
+has mu_local 0.385, so mu_hys 0.474 per nominal area at 0.1 m/s (the thesis' FE: 0.3717), but 3 um
+deep, beside the water-held surface: the steady rise goes from 1.74 K to 1.88 K. The one exponential
+through both (R^2 0.58) moves that power to a 77 um decay length and gives 4.1 K: the fit, not the
+conduction, makes that figure, so it is not the default. The multi-indenter's hysteresis power at
+the thesis' 7 K must sit ~0.17 mm deep; what the solver puts there is the macro wave's 0.089.
+
 Output (CLI contract): ``max_rise_K`` [{``time_s``, ``delta_T_K``, ``depth_m``}] (the largest rise
 over depth at each time, found on a fine depth grid), ``profiles`` [{``time_s``, ``depth_m``,
 ``delta_T_K``}] at the chosen ``time``s and ``depths``, ``steady_rise_K`` (Q0/(K a^2), fixed case),
@@ -46,7 +65,13 @@ row's median along the block, minus the first frame's median),
 ``comparison`` [{``time_s``, ``measured_K`` (the hottest row's median), ``predicted_K`` (the largest
 predicted rise over the camera rows' depths, row j at j pixel pitches), ``difference_K`` (measured -
 predicted), ``ratio`` (predicted / measured)}] per frame after the first, ``last_frame`` (its last
-row)}: the difference is reported as it is, nothing is fitted to the camera.
+row)}: the difference is reported as it is, nothing is fitted to the camera. With ``micro``:
+``source_terms`` [{``scale``, ``Q0_W_m3``, ``a_1_m``, ``power_W_m2``, ``mean_depth_m``, ``mu_hys``}]
+(``Q0_W_m3`` / ``a_1_m`` are then the one exponential of the same power and mean depth, the same
+steady rise), ``single_exponential`` {``a_1_m``, ``Q0_W_m3``, ``r_squared``, ``power_W_m2``,
+``fitted_Q0_W_m3``, ``steady_rise_K``} and ``micro`` {``substrate``, ``local_pressure_Pa``,
+``macro_contact_fraction``, ``mu_hys_local``, ``micro_contact_fraction``, ``power_W_m2``,
+``mean_depth_m``}.
 """
 
 from __future__ import annotations
@@ -59,7 +84,8 @@ import pandas as pd
 from labfric import hookimpl
 from labfric.analysis import Analysis, Inputs, Parameter, ReportSection, Result
 from labfric.errors import InputError
-from labfric.models.heat_buildup import diffusivity_from, source_from_profile, steady_rise_K, temperature_rise
+from labfric.models.heat_buildup import (diffusivity_from, micro_in_macro_contact, single_exponential_fit,
+                                         source_from_profile, summed_profile, superposed_rise)
 
 DEFAULT_TIMES_S = [0.1, 1.0, 10.0, 100.0]
 PROFILE_DEPTHS = 121
@@ -81,7 +107,10 @@ def _thermal(params: dict) -> tuple[float, float, str]:
     return float(K), float(k), source
 
 
-def _source(inputs: Inputs, params: dict, warnings: list) -> dict:
+def _source(inputs: Inputs, params: dict, K: float, warnings: list) -> dict:
+    if params.get("micro") and (params.get("Q0") is not None or params.get("mu_hys") is not None):
+        raise InputError("heat_buildup: micro adds the fine scale's solved power to the hysteresis result's; "
+                         "with Q0 or mu_hys the source is given")
     if params.get("Q0") is not None or params.get("decay_length") is not None:
         if params.get("mu_hys") is not None:
             raise InputError("heat_buildup: mu_hys scales the hysteresis result's profile; with Q0 and decay_length "
@@ -141,9 +170,85 @@ def _source(inputs: Inputs, params: dict, warnings: list) -> dict:
     if src["unresolved_share"] > 0.5:
         warnings.append(f"{100 * src['unresolved_share']:.0f} % of the dissipated power lies above the profile's first "
                         f"depth ({min(best['depth_m']) * 1e3:.3g} mm); it is placed at half that depth")
+    if params.get("micro"):
+        src = _with_micro(inputs, params, h, best, src, K, warnings)
     return {**src, "speed_m_s": float(best["speed_m_s"]), "r_squared": best.get("r_squared"),
             "source_model": method,
             "source": f"hysteresis step {h.info.get('step') or ''} dissipation profile".replace("  ", " ")}
+
+
+def _solve_micro(inputs: Inputs, params: dict, h: Result, speed: float, local_pressure: float) -> dict:
+    """The fine scale alone (``micro``, a substrate specification) under the macro contact's local
+    mean pressure, by the spectral solver of ``labfric.contact`` with the macro step's material
+    (the prony and mastering results), temperature, block and tolerance."""
+    from labfric.contact import HysteresisProblem, choose_method, parse_substrate_terms, solve_hysteresis
+    from labfric.models.materials import prony_from_result, temperature_shift
+
+    prony = inputs.results.get("prony")
+    if prony is None:
+        raise InputError("heat_buildup: micro needs the material of the macro step: name its prony result "
+                         "(results = { prony = ... })")
+    notes: list[str] = []
+    series = prony_from_result(prony.data, "prony result")
+    mastering = inputs.results.get("mastering")
+    temperature = (h.data.get("temperature") or {}).get("temperature_C")
+    material, shift = temperature_shift(series, temperature, mastering=None if mastering is None else mastering.data,
+                                        reference_temperature_C=prony.data.get("reference_temperature_C"), notes=notes)
+    terms = parse_substrate_terms(str(params["micro"]), base_dir=(inputs.scene or {}).get("scene_dir"))
+    method, reason = choose_method("spectral", terms)
+    problem = HysteresisProblem(
+        material=material, series=series, terms=terms, pressure_Pa=local_pressure, speeds_m_s=[speed],
+        method=method, method_reason=reason, poisson=float(h.data.get("poisson") or 0.5),
+        block_height_m=float(h.data.get("block_height_m") or 10e-3), tolerance=float(h.data.get("tolerance") or 0.01),
+        substrate=str(params["micro"]), temperature=shift, notes=notes, progress=getattr(inputs, "say", None))
+    sol = solve_hysteresis(problem)
+    (profile,) = sol.data["dissipation_profile"]
+    mu = sol.data.get("mu_hys_energy") or sol.data["mu_hys"]
+    return {"mu_local": float(mu[0]), "depth_m": profile["depth_m"], "q_W_m3": profile["q_W_m3"],
+            "warnings": list(sol.warnings), "contact_area_fraction": float(sol.data["contact_area_fraction"][0])}
+
+
+def _with_micro(inputs: Inputs, params: dict, h: Result, best: dict, src: dict, K: float, warnings: list) -> dict:
+    """The macro source plus the fine scale inside the macro contact (thesis 4.3.2: the micro wave's
+    high local strains): its own exponential term at its own mean depth (Eq. 115 is linear), and the
+    thesis' one exponential through the summed profile for comparison (see the module docstring)."""
+    speed = float(best["speed_m_s"])
+    speeds = list(h.data.get("speeds_m_s") or [])
+    fractions = h.data.get("contact_area_fraction") or []
+    if speed not in speeds or len(fractions) != len(speeds):
+        raise InputError("heat_buildup: micro needs the macro hysteresis result's contact area fraction at "
+                         f"{speed:g} m/s")
+    f = float(fractions[speeds.index(speed)])
+    p0 = float(h.data.get("pressure_Pa") or 0.26e6)
+    local = p0 / f
+    micro = _solve_micro(inputs, params, h, speed, local)
+    warnings += [f"micro wave at {local / 1e6:.3g} MPa: {w}" for w in micro["warnings"]]
+    m_src = micro_in_macro_contact(micro["depth_m"], micro["q_W_m3"], micro["mu_local"], local, f, speed)
+    total_power = src["power_W_m2"] + m_src["power_W_m2"]
+    y, q = summed_profile([(best["depth_m"], best["q_W_m3"]), (micro["depth_m"], f * np.asarray(micro["q_W_m3"]))])
+    single = single_exponential_fit(y, q, total_power)
+    single["steady_rise_K"] = single["Q0_W_m3"] / (K * single["a_1_m"] ** 2)
+    terms = [{"scale": "macro", "Q0_W_m3": src["Q0_W_m3"], "a_1_m": src["a_1_m"], "power_W_m2": src["power_W_m2"],
+              "mean_depth_m": src["mean_depth_m"], "mu_hys": src["power_W_m2"] / (p0 * speed)},
+             {"scale": "micro", "Q0_W_m3": m_src["Q0_W_m3"], "a_1_m": m_src["a_1_m"], "power_W_m2": m_src["power_W_m2"],
+              "mean_depth_m": m_src["mean_depth_m"], "mu_hys": m_src["power_W_m2"] / (p0 * speed)}]
+    mean_depth = sum(t["power_W_m2"] * t["mean_depth_m"] for t in terms) / total_power
+    resolved = src["profile_integral_W_m2"] + m_src["profile_integral_W_m2"]
+    out = {**src, "terms": terms, "power_W_m2": total_power, "mu_hys": total_power / (p0 * speed),
+           "profile_integral_W_m2": resolved, "unresolved_share": max(total_power - resolved, 0.0) / total_power,
+           "mean_depth_m": mean_depth, "single_exponential": single,
+           "micro": {"substrate": str(params["micro"]), "local_pressure_Pa": local, "macro_contact_fraction": f,
+                     "mu_hys_local": micro["mu_local"], "micro_contact_fraction": micro["contact_area_fraction"],
+                     "power_W_m2": m_src["power_W_m2"], "mean_depth_m": m_src["mean_depth_m"]}}
+    if params["source_model"] == "fit":
+        # the thesis' procedure: one exponential through the summed density, its power kept
+        out["terms"] = [{"scale": "one exponential (fit)", "Q0_W_m3": single["Q0_W_m3"], "a_1_m": single["a_1_m"],
+                         "power_W_m2": total_power, "mean_depth_m": 1.0 / single["a_1_m"], "mu_hys": out["mu_hys"]}]
+        out["energy_balance_error"] = 0.0
+    # the one exponential with the same power and mean depth: the same steady rise as the terms
+    d_eq = out["terms"][0]["mean_depth_m"] if len(out["terms"]) == 1 else mean_depth
+    out["Q0_W_m3"], out["a_1_m"] = total_power / d_eq, 1.0 / d_eq
+    return out
 
 
 def _ir(measurements: list, params: dict) -> dict | None:
@@ -168,7 +273,7 @@ def _ir(measurements: list, params: dict) -> dict | None:
             "pixel_pitch_m": m.metadata.get("pixel_pitch_m"), "height": int(stack.shape[1])}
 
 
-def _ir_comparison(ir: dict, Q0: float, a: float, K: float, k: float, boundary: str) -> list[dict]:
+def _ir_comparison(ir: dict, terms: list, K: float, k: float, boundary: str) -> list[dict]:
     """The prediction where the camera looks: per frame after the first, the largest predicted rise
     over the rows' depths (row j above the interface at j pixel pitches) beside the camera's hottest
     row (its median along the block), and the difference measured minus predicted."""
@@ -181,7 +286,7 @@ def _ir_comparison(ir: dict, Q0: float, a: float, K: float, k: float, boundary: 
         t = frame["time_s"]
         if not t > 0:
             continue
-        predicted = float(np.max(temperature_rise(depths, t, Q0, a, K, k, boundary)))
+        predicted = float(np.max(superposed_rise(depths, t, terms, K, k, boundary)))
         measured = frame["row_median_K"]
         rows.append({"time_s": t, "measured_K": measured, "predicted_K": predicted,
                      "difference_K": measured - predicted,
@@ -192,7 +297,8 @@ def _ir_comparison(ir: dict, Q0: float, a: float, K: float, k: float, boundary: 
 def heat_buildup(inputs: Inputs, params: dict) -> Result:
     warnings: list[str] = []
     K, k, thermal_source = _thermal(params)
-    src = _source(inputs, params, warnings)
+    src = _source(inputs, params, K, warnings)
+    terms = [(t["Q0_W_m3"], t["a_1_m"]) for t in src["terms"]] if src.get("terms") else [(src["Q0_W_m3"], src["a_1_m"])]
     boundary = params["boundary"]
     times = params.get("time") or DEFAULT_TIMES_S
     if any(not (x > 0) for x in times):
@@ -209,20 +315,20 @@ def heat_buildup(inputs: Inputs, params: dict) -> Result:
     curve_t = np.logspace(math.log10(min(times)) - 1, math.log10(max(times)), 40)
     if boundary == "fixed":
         for tt in sorted(set(list(times) + list(curve_t))):
-            dT = temperature_rise(y_fine, tt, src["Q0_W_m3"], a, K, k, "fixed")
+            dT = superposed_rise(y_fine, tt, terms, K, k, "fixed")
             i = int(np.argmax(dT))
             max_rise.append({"time_s": float(tt), "delta_T_K": float(dT[i]), "depth_m": float(y_fine[i])})
     else:
         for tt in sorted(set(times)):
-            dT = temperature_rise(np.array([0.0]), tt, src["Q0_W_m3"], a, K, k, "insulated")
+            dT = superposed_rise(np.array([0.0]), tt, terms, K, k, "insulated")
             max_rise.append({"time_s": float(tt), "delta_T_K": float(dT[0]), "depth_m": 0.0})
     profiles = []
     for tt in times:
-        dT = temperature_rise(np.asarray(depths, float), float(tt), src["Q0_W_m3"], a, K, k, boundary)
+        dT = superposed_rise(np.asarray(depths, float), float(tt), terms, K, k, boundary)
         profiles += [{"time_s": float(tt), "depth_m": float(y), "delta_T_K": float(v)} for y, v in zip(depths, dT)]
     ir = _ir(inputs.of_kind("thermal.frames"), params)
     if ir:
-        ir["comparison"] = _ir_comparison(ir, src["Q0_W_m3"], a, K, k, boundary)
+        ir["comparison"] = _ir_comparison(ir, terms, K, k, boundary)
         last = ir["comparison"][-1] if ir["comparison"] else None
         ir["last_frame"] = last
         if last and last["ratio"] is not None and not 1 / 1.5 <= last["ratio"] <= 1.5:
@@ -238,7 +344,9 @@ def heat_buildup(inputs: Inputs, params: dict) -> Result:
             "power_source": src.get("power_source"),
             "diffusivity_m2_s": k, "thermal_source": thermal_source, "boundary": boundary,
             "surface_temperature_C": params.get("surface_temperature"),
-            "steady_rise_K": steady_rise_K(src["Q0_W_m3"], a, K) if boundary == "fixed" else None,
+            "steady_rise_K": sum(q0 / (K * aa * aa) for q0, aa in terms) if boundary == "fixed" else None,
+            "source_terms": src.get("terms"), "single_exponential": src.get("single_exponential"),
+            "micro": src.get("micro"),
             "time_scale_s": 1.0 / (k * a * a), "max_rise_K": max_rise, "profiles": profiles, "ir": ir}
     tables = {"max_rise": pd.DataFrame(max_rise).rename(columns={"time_s": "time (s)", "delta_T_K": "max rise (K)",
                                                                  "depth_m": "at depth (m)"}),
@@ -304,6 +412,14 @@ def report(result: Result) -> ReportSection:
         at += (f"; source {d['source_model']}: Q0/a = {d['Q0_W_m3'] / d['a_1_m']:.4g} W/m² against the dissipated "
                f"power {d['power_W_m2']:.4g} W/m² (the profile holds {d['profile_integral_W_m2']:.4g} W/m²), mean "
                f"depth {1e3 * d['mean_depth_m']:.3g} mm")
+    if d.get("micro"):
+        m, one = d["micro"], d["single_exponential"]
+        at += (f"; with the fine scale {m['substrate']} solved under the macro contact's local pressure "
+               f"{m['local_pressure_Pa'] / 1e6:.3g} MPa (contact fraction {m['macro_contact_fraction']:.3g}): mu "
+               f"{m['mu_hys_local']:.3g} there, {m['power_W_m2']:.4g} W/m² per nominal area at a mean depth of "
+               f"{1e6 * m['mean_depth_m']:.3g} µm, each scale its own exponential; the thesis' one exponential "
+               f"through the summed density (R² {one['r_squared']:.2f}, decay length {1e3 / one['a_1_m']:.3g} mm) "
+               f"would give a steady {one['steady_rise_K']:.3g} K")
     html = (f"<p>Heat source Q0 = {d['Q0_W_m3']:.4g} W/m³, decay length 1/a = {d['decay_length_m'] * 1e3:.4g} mm "
             f"({d['source']}{at}); K = "
             f"{d['conductivity_W_mK']:.3g} W/(m K), k = {d['diffusivity_m2_s']:.3g} m²/s ({d['thermal_source']}); "
@@ -327,7 +443,8 @@ ANALYSIS = Analysis(
     version="3",
     description="temperature rise from the hysteresis losses (Eqs. 115-117) and the IR camera's heating",
     inputs=("thermal.frames",),
-    uses=("hysteresis",),
+    uses=("hysteresis", "prony", "mastering"),
+    named_only=("prony", "mastering"),   # only the step with ``micro`` solves a material
     parameters=(
         Parameter("Q0", None, "W/m^3", "heat source at the surface (default: the hysteresis dissipation profile)"),
         Parameter("decay_length", None, "m", "1/a of the source Q0 exp(-a y)"),
@@ -337,6 +454,10 @@ ANALYSIS = Analysis(
                   type="str", choices=("moments", "fit")),
         Parameter("mu_hys", None, "", "hysteresis friction whose work mu_hys sigma0 v the source carries (default: "
                   "the hysteresis result's at that speed; e.g. 0.3717, the thesis' FE on the multi-indenter, Eq. 107)"),
+        Parameter("micro", None, "", "a fine scale inside the macro contact, e.g. the multi-indenter's micro wave "
+                  "'sine:wavelength=20e-6,amplitude=4e-6': solved alone (spectral, the prony and mastering results) at "
+                  "the macro contact's local pressure sigma0 / f, its power and depth profile added as a second "
+                  "exponential term", type="str"),
         Parameter("conductivity", None, "W/(m K)", "thermal conductivity K (default Table 17)"),
         Parameter("diffusivity", None, "m^2/s", "thermal diffusivity k (default Table 17: K/(rho c))"),
         Parameter("time", None, "s", "times of the profiles and the largest rise, comma separated", type="floats"),

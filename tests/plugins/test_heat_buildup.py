@@ -204,3 +204,34 @@ def test_plugin_given_mu_hys_sets_the_power_and_keeps_the_profiles_depth():
         _run({"hysteresis": hys}, mu_hys=-0.1)
     with pytest.raises(InputError, match="mu_hys"):
         _run({"hysteresis": hys}, mu_hys=0.3, source_model="fit")
+
+
+def test_plugin_micro_wave_under_the_local_pressure_adds_power_at_a_shallow_depth():
+    """``micro``: the 20 um / 8 um wave solved at the macro contact's local pressure sigma0 / f. Its
+    power per nominal area is mu_local sigma0 v; a sine of wavelength L deforms a layer ~ L / 2 pi, so
+    its mean depth lies within 1/(4 q) .. 1/q (q = 2 pi / L); the steady rise under the held surface
+    is (1/K) sum P_i d_i (Eq. 115 at t -> inf), so the shallow power adds only P_micro d_micro / K."""
+    from labfric.models.viscoelastic import PronySeries
+
+    f, p0, v, d_macro, mu_macro = 0.1, 0.26e6, 0.1, 1.7e-4, 0.09
+    y = np.linspace(0.0, 3e-3, 301)
+    q = mu_macro * p0 * v / d_macro * np.exp(-y / d_macro)
+    hys = Result(data={"speeds_m_s": [v], "mu_hys": [mu_macro], "pressure_Pa": p0, "contact_area_fraction": [f],
+                       "dissipation_profile": [{"speed_m_s": v, "depth_m": list(y), "q_W_m3": list(q)}]},
+                 info={"step": "hysteresis"})
+    prony = Result(data=PronySeries.from_table18("H-CB40").to_dict(), info={"step": "prony"})
+    r = _run({"hysteresis": hys, "prony": prony}, micro="sine:wavelength=20e-6,amplitude=4e-6", time=[1.0])
+    d, m = r.data, r.data["micro"]
+    assert m["local_pressure_Pa"] == pytest.approx(p0 / f)
+    assert d["power_W_m2"] == pytest.approx(mu_macro * p0 * v + m["mu_hys_local"] * p0 * v, rel=1e-9)
+    assert d["mu_hys"] == pytest.approx(mu_macro + m["mu_hys_local"], rel=1e-9)
+    wave_q = 2 * np.pi / 20e-6
+    assert 0.25 / wave_q < m["mean_depth_m"] < 1.0 / wave_q
+    moment = mu_macro * p0 * v * d_macro + m["power_W_m2"] * m["mean_depth_m"]
+    assert d["steady_rise_K"] == pytest.approx(moment / 0.23, rel=2e-3)
+    assert d["steady_rise_K"] - mu_macro * p0 * v * d_macro / 0.23 < 0.1 * d["steady_rise_K"]
+    assert d["single_exponential"]["Q0_W_m3"] / d["single_exponential"]["a_1_m"] == pytest.approx(d["power_W_m2"])
+    with pytest.raises(InputError, match="prony"):
+        _run({"hysteresis": hys}, micro="sine:wavelength=20e-6,amplitude=4e-6")
+    with pytest.raises(InputError, match="micro"):
+        _run({"hysteresis": hys, "prony": prony}, micro="sine:wavelength=20e-6,amplitude=4e-6", mu_hys=0.3)
