@@ -30,8 +30,9 @@ on the adhesion grid (for the plot).
 Frictional heating (``thermal = "flash"``, the default where thermal data exist; issue 19;
 physics and sources in ``labfric.models.flash_temperature``): at each speed the heat mu sigma0 v
 raises the contacts by the flash temperature (Jaeger's moving band, the solver's contacts as a
-periodic array) plus the block's background rise (Table 17's rubber, the substrate through Table
-17's interface conductance), and the rubber's response is taken at those temperatures through the
+periodic array) plus the block's background rise (Table 17's rubber), both on the share of the heat
+that enters the rubber; the rest leaves through the contacts into the substrate (Table 17's
+interface conductance, the substrate's own conduction), both bodies at one contact temperature, and the rubber's response is taken at those temperatures through the
 master curve's shift (the ``mastering`` result's WLF and Arrhenius b_T; else the hysteresis result's
 WLF): mu_hys and A_c at the bulk temperature (mu_hys(a_T v) b'/b'', A_c(a_T v) b'^(1/2): the loss
 tangent's and a line contact's vertical shifts), tau_s at the contacts' (tau_s(a_T v) / b'), solved
@@ -642,7 +643,7 @@ ANALYSIS = Analysis(
     headline=({"path": "conditions[].rms_relative_error", "label": "RMS error against the measurement", "unit": "%",
                "scale": 100.0, "over": "name", "over_unit": ""},),
     function=friction_prediction,
-    version="3",
+    version="4",
     description="predicted dry and wet friction (hysteresis + alpha adhesion) per condition against the "
                 "measured friction curves, with shares and errors",
     inputs=(),

@@ -5,10 +5,18 @@ flash temperature", J. Phys.: Condens. Matter 18 (2006) 7789, arXiv cond-mat/060
 
 Physics (all of it linear heat conduction in the rubber, constant thermal properties):
 
-* Heat. All frictional work turns into heat, P = mu sigma0 v per nominal area (W/m^2), and - as
-  in Persson 2006 - the heat is produced in the rubber and conducted away through the rubber. The
-  only sink on the substrate side is the block-scale path through the interface conductance h of
-  thesis Table 17 (150 W/(m^2 K), the thesis' rubber / aluminium interaction) into the substrate.
+* Heat. All frictional work turns into heat, P = mu sigma0 v per nominal area (W/m^2), produced
+  at the contacts (the hysteresis part, 0.1-0.2 mm below them, is taken there too). It leaves by
+  two paths that meet at one contact temperature (``rubber_share``): into the rubber, through the
+  constriction into the contacts (the flash resistance below) in series with the block's
+  background; and into the substrate, through the interface conductance h of thesis Table 17
+  (150 W/(m^2 K), the thesis' rubber / aluminium interaction, per nominal area), the substrate's
+  static constriction into its own asperities (the contacts do not move over the substrate) and its
+  conduction under the block. Without substrate data all of P enters the rubber (Persson 2006).
+  The share into the rubber is R_s / (R_r + R_s); the flash and the background are that share's.
+  (Before issue 19's heat5 the flash took all of P into the rubber and only the uniform part
+  divided with the substrate: against the limit of a perfect sink, which holds the contacts at its
+  own temperature, the contacts still rose by P R_flash.)
 
 * Jaeger's moving band source (J. C. Jaeger, Proc. R. Soc. N.S.W. 76 (1942) 203; Carslaw &
   Jaeger, Conduction of Heat in Solids, 2nd ed. 1959, ch. 10, moving sources): a band of width 2 l with
@@ -31,12 +39,13 @@ Physics (all of it linear heat conduction in the rubber, constant thermal proper
   mean over the contact, without the n = 0 term (the uniform part: the background below), is the
   flash temperature. For an isolated contact at high Pe it is Jaeger's band (tested).
 
-* Background (``background_resistance``): the block's surface under the uniform flux P for the
-  sliding time t = d / v (d the sliding distance of the run at that speed), averaged over t:
-  (4/3) P sqrt(k t / pi) / K on the rubber path; in parallel the path through the interface
-  conductance h into the substrate, which slides past the block (Jaeger's band of the block length
-  on the substrate). Lubricated: the liquid holds the surface at its temperature (thesis Eq. 116),
-  no background at the surface.
+* Background (``rubber_background_resistance``): the block's surface under a uniform flux for
+  the sliding time t = d / v (d the sliding distance of the run at that speed), averaged over t:
+  (4/3) sqrt(k t / pi) / K per W/m^2 on the rubber path; the substrate path
+  (``substrate_resistance``) 1/h plus the substrate sliding under the block (Jaeger's band of the
+  block length on the substrate; each substrate point is under the block for L / v, 152 s at 0.1
+  mm/s), plus its static constriction. Lubricated: the liquid holds the surface at its
+  temperature (thesis Eq. 116), no background at the surface, the contacts' heat into the rubber.
 
 * The temperatures the rubber's response is taken at (``attenuation``): the interface (the
   contacts, where adhesion acts) is at background + flash; a length scale whose dissipation lies at
@@ -52,14 +61,17 @@ Physics (all of it linear heat conduction in the rubber, constant thermal proper
 
 Magnitudes on the sample scene (H-CB40, 0.26 MPa, 20 degC, 2 x 10 mm strokes per speed). At 0.1
 mm/s the run lasts 200 s; the background is that run's time mean (2/3 of the rise the block reaches
-by its end, never a steady state) and the contacts rise about 0.12 K, half flash (0.06 K, the
-periodic contacts' static limit 2 P / K sum sinc^2 / k_n) and half background on the
-multi-indenter, nearly all background on granite. Table 17's interface conductance (150 W/(m^2 K),
-the thesis' rubber / aluminium interaction) limits the substrate path: with a perfect interface the
-background on the multi-indenter falls from 0.058 K to 0.002 K. Below v_c the adhesion law is steep
-(d ln tau_s / d log10 v about 1) and the WLF shift at 20 degC is 0.069 decades per K, so 0.12 K
-lowers the dry friction by 0.8 % (0.43 % with a perfect interface). At 0.1 m/s (0.2 s per speed)
-the rise is about 23 K; on granite the heated rubber's larger contact area (A_c(a_T v) b'^(1/2),
+by its end, never a steady state). On the multi-indenter the rubber path (flash resistance ~4.8e-3
+plus background 1.5e-2 K per W/m^2) is three times the substrate path (1/h = 6.7e-3; the
+aluminium's own conduction, 1.5e-4, hardly counts): about a quarter of the heat enters the rubber
+and the contacts rise 0.063 K (0.12 K when the flash took all of it); below v_c the adhesion law
+is steep (d ln tau_s / d log10 v about 1) and the WLF shift at 20 degC is 0.069 decades per K, so
+the dry friction is 0.40 % lower than isothermal (0.79 % before); on granite 0.12 K and 0.72 %
+(the heat passes Table 17's conductance too, which the thesis stated only for aluminium). Table 17's
+conductance decides that figure: with a perfect interface the substrate path is the aluminium's
+alone and the contacts stay within a few mK. At 0.1 m/s (0.2 s per speed) the rubber path is the
+shorter one (most heat into the rubber), the rise about 21 K (23 K before) and the dry friction
+2.1 % lower on the multi-indenter; on granite the heated rubber's larger contact area (A_c(a_T v) b'^(1/2),
 softer) outweighs its smaller hysteresis while tau_s has saturated above v_c, and the dry friction
 rises above the isothermal one (the sign follows d mu / d log v of the isothermal curve).
 
@@ -206,22 +218,43 @@ class ThermalData:
     source: str = ""
 
 
+def substrate_resistance(speed, data: ThermalData):
+    """K per W/m^2 of the substrate path at the block scale: the interface conductance 1/h in series
+    with the substrate under the block (Jaeger's band of the block length sliding over it); inf
+    without substrate data."""
+    v = np.asarray(speed, float)
+    if not (data.substrate_conductivity and data.substrate_diffusivity):
+        return np.full(v.shape, np.inf)
+    half, k_s = data.block_length / 2.0, data.substrate_diffusivity
+    r_sub = (1.0 / (2.0 * half * math.pi * data.substrate_conductivity) * (2.0 * k_s / v) ** 2
+             * band_integral(half * v / k_s))
+    if data.contact_conductance:
+        r_sub = r_sub + 1.0 / data.contact_conductance
+    return r_sub
+
+
 def background_resistance(speed, data: ThermalData, lubricated: bool = False):
-    """K per W/m^2 of the block's background rise (0 when lubricated: Eq. 116)."""
+    """K per W/m^2 of the block's uniform background rise when the whole power enters at the
+    surface, the rubber path in parallel with the substrate path (0 when lubricated: Eq. 116);
+    ``solve_heating`` adds the contacts' constriction to the rubber path (``rubber_share``)."""
     v = np.asarray(speed, float)
     if lubricated:
         return np.zeros(v.shape)
     r_rubber = rubber_background_resistance(v, data.sliding_distance, data.rubber_conductivity, data.rubber_diffusivity)
-    r_sub = np.full(v.shape, np.inf)
-    if data.substrate_conductivity and data.substrate_diffusivity:
-        half, k_s = data.block_length / 2.0, data.substrate_diffusivity
-        r_sub = (1.0 / (2.0 * half * math.pi * data.substrate_conductivity) * (2.0 * k_s / v) ** 2
-                 * band_integral(half * v / k_s))
-        if data.contact_conductance:
-            r_sub = r_sub + 1.0 / data.contact_conductance
+    r_sub = substrate_resistance(v, data)
     if np.all(np.isinf(r_sub)):
         return r_rubber
     return r_rubber * r_sub / (r_rubber + r_sub)
+
+
+def rubber_share(r_flash, r_rubber, r_substrate):
+    """The share of the frictional heat that enters the rubber: the contacts' heat divides between
+    the rubber path (the constriction into the contacts, r_flash, in series with the block's
+    background, r_rubber) and the substrate path (r_substrate), which meet at the contact
+    temperature: r_substrate / (r_rubber_path + r_substrate); 1 without a substrate path."""
+    path = np.asarray(r_flash, float) + np.asarray(r_rubber, float)
+    r_s = np.asarray(r_substrate, float)
+    return np.where(np.isinf(r_s), 1.0, r_s / (path + np.where(np.isinf(r_s), 0.0, r_s)))
 
 
 class HeatingDiverged(ArithmeticError):
@@ -270,7 +303,14 @@ def solve_heating(speed, pressure: float, friction_at, period: float, depth, dat
     v = np.asarray(speed, float)
     depth = np.broadcast_to(np.asarray(depth, float), v.shape)
     patches = np.broadcast_to(np.asarray(patches, float), v.shape)
-    r_bg = background_resistance(v, data, lubricated)
+    # dry: the rubber's background and the substrate path meet the contacts' constriction at the
+    # contact temperature (``rubber_share``); lubricated: the liquid holds the surface (Eq. 116) and
+    # all of the contacts' heat goes into the rubber, as in Persson 2006
+    if lubricated:
+        r_rub, r_sub = np.zeros(v.shape), np.full(v.shape, np.inf)
+    else:
+        r_rub = rubber_background_resistance(v, data.sliding_distance, data.rubber_conductivity, data.rubber_diffusivity)
+        r_sub = substrate_resistance(v, data)
     Ti = np.zeros(v.shape) if start is None else np.array(start[0], float)
     Tb = np.zeros(v.shape) if start is None else np.array(start[1], float)
     history = []
@@ -279,8 +319,15 @@ def solve_heating(speed, pressure: float, friction_at, period: float, depth, dat
         mu, phi = friction_at(Ti, Tb)
         mu, phi = np.asarray(mu, float), np.clip(np.asarray(phi, float), 1e-6, 1.0)
         P = mu * pressure * v
-        flash = periodic_band_flash(P, phi, period, v, data.rubber_conductivity, data.rubber_diffusivity, patches)
-        bg = r_bg * P
+        r_flash = periodic_band_flash(1.0, phi, period, v, data.rubber_conductivity, data.rubber_diffusivity, patches)
+        # the heat enters the substrate only through the contacts, which are its own asperities and do
+        # not move over it: the static constriction of the same array in the substrate
+        r_sub_c = r_sub
+        if data.substrate_conductivity and data.substrate_diffusivity and not lubricated:
+            r_sub_c = r_sub + periodic_band_flash(1.0, phi, period, 0.0 * v, data.substrate_conductivity,
+                                                  data.substrate_diffusivity, patches)
+        into_rubber = rubber_share(r_flash, r_rub, r_sub_c) * P
+        flash, bg = r_flash * into_rubber, r_rub * into_rubber
         half = phi * (period / patches) / 2.0
         g = attenuation(v, half, depth, data.rubber_diffusivity)
         new_i, new_b = bg + flash, bg + g * flash

@@ -72,6 +72,37 @@ def test_background_is_the_one_dimensional_flux_solution():
     assert np.all(ft.background_resistance(v, cooled) < 2.0 / 3.0 * end_of_run)
 
 
+def test_contacts_heat_divides_between_rubber_and_substrate_at_one_contact_temperature():
+    """The contact is one temperature for both bodies: with the rubber path R_r = R_flash + r_rubber
+    (the constriction into the contacts in series with the block's background) and the substrate
+    path R_s (1/h, the substrate's static constriction into its own asperities, its band under the
+    block), the contact rises by P R_r R_s / (R_r + R_s) (two resistors in parallel), the heat into
+    the rubber and into the substrate add up to P; no substrate: all of P into the rubber
+    (Persson 2006); a perfect sink (a huge conductivity, no interface barrier): the contact tends to
+    the substrate's own rise, nearly 0."""
+    v, phi, lam, P_mu = np.array([1e-4, 1e-1]), 0.1, 2e-3, 0.5
+    at = lambda dTi, dTb: (np.full(v.shape, P_mu), np.full(v.shape, phi))   # noqa: E731  constant friction
+    P = P_mu * 0.26e6 * v
+    r_flash = ft.periodic_band_flash(1.0, phi, lam, v, K, KAPPA)
+    r_rub = ft.rubber_background_resistance(v, 0.02, K, KAPPA)
+    alone = ft.solve_heating(v, 0.26e6, at, lam, 1.6e-4, ft.ThermalData(K, KAPPA, sliding_distance=0.02))
+    assert alone.interface_K == pytest.approx(P * (r_flash + r_rub), rel=1e-9)
+    al = ft.ThermalData(K, KAPPA, 205.0, 205 / (910 * 2700), 150.0, 15.2e-3, 0.02)
+    h = ft.solve_heating(v, 0.26e6, at, lam, 1.6e-4, al)
+    r_s = (1 / 150.0 + np.array([ft.band_mean_rise(1.0, 15.2e-3 / 2, x, 205.0, 205 / (910 * 2700)) for x in v])
+           + ft.periodic_band_flash(1.0, phi, lam, 0.0 * v, 205.0, 205 / (910 * 2700)))
+    r_r = r_flash + r_rub
+    assert h.interface_K == pytest.approx(P * r_r * r_s / (r_r + r_s), rel=1e-9)
+    into_rubber = h.interface_K / r_r
+    assert into_rubber + h.interface_K / r_s == pytest.approx(P, rel=1e-9)
+    assert h.flash_K == pytest.approx(into_rubber * r_flash, rel=1e-9)
+    sink = ft.solve_heating(v, 0.26e6, at, lam, 1.6e-4, ft.ThermalData(K, KAPPA, 1e6, 1e-2, None, 15.2e-3, 0.02))
+    assert np.all(sink.interface_K < 1e-3 * alone.interface_K)
+    # lubricated: the liquid holds the surface; the contacts' heat into the rubber, no background
+    wet = ft.solve_heating(v, 0.26e6, at, lam, 1.6e-4, al, lubricated=True)
+    assert wet.interface_K == pytest.approx(P * r_flash, rel=1e-9) and np.all(wet.background_K == 0)
+
+
 def _shift():
     return ft.TemperatureShift(4.87, 70.25, 20.0, 2.34e3, 5.39e3, (-20.0, 60.0))
 
