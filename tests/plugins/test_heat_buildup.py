@@ -106,6 +106,46 @@ def test_plugin_reads_the_lubricated_ir_sequence(registry, samples):
     # the prediction on the pixel rows is the truth the frames were made from
     pred = {m_["time_s"]: m_["delta_T_K"] for m_ in r.data["max_rise_K"]}
     assert pred[80.0] >= last - 1e-9
+    # the comparison on the camera's rows: the same source, so measured = predicted within the noise
+    cmp = ir["comparison"]
+    assert [c["time_s"] for c in cmp] == list(truth.LUBRICATED_TIMES_S[1:])
+    assert all(abs(c["difference_K"]) < truth.NETD_K for c in cmp)
+    assert ir["last_frame"]["predicted_K"] == pytest.approx(last, rel=1e-9)
+    assert not any("factor 1.5" in w for w in r.warnings)
+
+
+def test_lubricated_ir_truth_is_the_thesis_reported_7_K():
+    """The lubricated frames' truth from the thesis' figures alone: power mu sigma0 v with its FE
+    friction (Eq. 107: 0.3717, 0.26 MPa, 0.1 m/s), steady rise 7 K (section 4.6.2), K = 0.230 W/(m K),
+    k = 1.16e-7 m^2/s; late in time the frames' truth approaches 7 K deep in the block."""
+    from labfric.samplegen import ir_camera as truth
+
+    power = 0.3717 * 0.26e6 * 0.1
+    assert truth.LUBRICATED_Q0_W_M3 / truth.LUBRICATED_A_1_M == pytest.approx(power)
+    assert steady_rise_K(truth.LUBRICATED_Q0_W_M3, truth.LUBRICATED_A_1_M, 0.230) == pytest.approx(7.0)
+    assert truth.RUBBER_DIFFUSIVITY_M2_S == 1.16e-7
+    # the truth's own Eq. 117 against labfric's: two codings of one closed form
+    depth = (truth.HEIGHT - 1 - np.arange(truth.HEIGHT)) * truth.PIXEL_PITCH_M
+    for t in (1.0, 80.0):
+        mine = temperature_rise_fixed(depth, t, truth.LUBRICATED_Q0_W_M3, truth.LUBRICATED_A_1_M, 0.230, 1.16e-7)
+        assert truth.lubricated_field(t)[:, 0] - truth.T_WATER_C == pytest.approx(mine, rel=1e-9, abs=1e-12)
+    # deep and late (erf(y / 2 sqrt(k t)) ~ 1e-4): the steady 7 K
+    assert float(truth._eq117(np.array([1e-2]), 1e10)[0]) == pytest.approx(7.0, rel=1e-3)
+
+
+def test_plugin_reports_the_difference_to_the_ir_camera(registry, samples):
+    """A quarter of the truth's power (the solver's friction on the macro wave alone is about a quarter
+    of the thesis' FE one): the prediction on the camera's rows a quarter of the measured rise, and
+    a warning that names it."""
+    from labfric.samplegen import ir_camera as truth
+
+    (m,) = registry.read(samples / "ir_camera_lubricated", reader="ir_camera")
+    r = _run({}, [m], Q0=truth.LUBRICATED_Q0_W_M3 / 4, decay_length=1 / truth.LUBRICATED_A_1_M,
+             conductivity=truth.RUBBER_CONDUCTIVITY_W_MK, diffusivity=truth.RUBBER_DIFFUSIVITY_M2_S, time=[80.0])
+    last = r.data["ir"]["last_frame"]
+    assert last["ratio"] == pytest.approx(0.25, abs=0.01)
+    assert last["difference_K"] == pytest.approx(0.75 * last["measured_K"], abs=truth.NETD_K)
+    assert any("25 % of the IR camera" in w for w in r.warnings)
 
 
 def test_plugin_leading_and_trailing_edge_of_the_dry_sequence(registry, samples):
@@ -164,3 +204,34 @@ def test_plugin_given_mu_hys_sets_the_power_and_keeps_the_profiles_depth():
         _run({"hysteresis": hys}, mu_hys=-0.1)
     with pytest.raises(InputError, match="mu_hys"):
         _run({"hysteresis": hys}, mu_hys=0.3, source_model="fit")
+
+
+def test_plugin_micro_wave_under_the_local_pressure_adds_power_at_a_shallow_depth():
+    """``micro``: the 20 um / 8 um wave solved at the macro contact's local pressure sigma0 / f. Its
+    power per nominal area is mu_local sigma0 v; a sine of wavelength L deforms a layer ~ L / 2 pi, so
+    its mean depth lies within 1/(4 q) .. 1/q (q = 2 pi / L); the steady rise under the held surface
+    is (1/K) sum P_i d_i (Eq. 115 at t -> inf), so the shallow power adds only P_micro d_micro / K."""
+    from labfric.models.viscoelastic import PronySeries
+
+    f, p0, v, d_macro, mu_macro = 0.1, 0.26e6, 0.1, 1.7e-4, 0.09
+    y = np.linspace(0.0, 3e-3, 301)
+    q = mu_macro * p0 * v / d_macro * np.exp(-y / d_macro)
+    hys = Result(data={"speeds_m_s": [v], "mu_hys": [mu_macro], "pressure_Pa": p0, "contact_area_fraction": [f],
+                       "dissipation_profile": [{"speed_m_s": v, "depth_m": list(y), "q_W_m3": list(q)}]},
+                 info={"step": "hysteresis"})
+    prony = Result(data=PronySeries.from_table18("H-CB40").to_dict(), info={"step": "prony"})
+    r = _run({"hysteresis": hys, "prony": prony}, micro="sine:wavelength=20e-6,amplitude=4e-6", time=[1.0])
+    d, m = r.data, r.data["micro"]
+    assert m["local_pressure_Pa"] == pytest.approx(p0 / f)
+    assert d["power_W_m2"] == pytest.approx(mu_macro * p0 * v + m["mu_hys_local"] * p0 * v, rel=1e-9)
+    assert d["mu_hys"] == pytest.approx(mu_macro + m["mu_hys_local"], rel=1e-9)
+    wave_q = 2 * np.pi / 20e-6
+    assert 0.25 / wave_q < m["mean_depth_m"] < 1.0 / wave_q
+    moment = mu_macro * p0 * v * d_macro + m["power_W_m2"] * m["mean_depth_m"]
+    assert d["steady_rise_K"] == pytest.approx(moment / 0.23, rel=2e-3)
+    assert d["steady_rise_K"] - mu_macro * p0 * v * d_macro / 0.23 < 0.1 * d["steady_rise_K"]
+    assert d["single_exponential"]["Q0_W_m3"] / d["single_exponential"]["a_1_m"] == pytest.approx(d["power_W_m2"])
+    with pytest.raises(InputError, match="prony"):
+        _run({"hysteresis": hys}, micro="sine:wavelength=20e-6,amplitude=4e-6")
+    with pytest.raises(InputError, match="micro"):
+        _run({"hysteresis": hys, "prony": prony}, micro="sine:wavelength=20e-6,amplitude=4e-6", mu_hys=0.3)
