@@ -72,9 +72,9 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    pressure p_j / phi, of half-width b. Each micro contact breaks its thin film: t_2 = k eta b^2 /
    (2 (p_j/phi) h_r^2), h_r at p_j / phi, k = 2 (Westergaard's contacts are strips along the
    wave's crests: the film leaves sideways, plane flow); t_s = t_1 + t_2; the dry patch grows over b at v_d. The
-   patch's dry share is phi f (f of point 4 with t_s and t_g = b / v_d): the rest of the patch holds
-   the liquid in the micro valleys (the dry solution counted the whole patch as contact). So
-   t_c -> inf gives the drained fraction phi, not 1. p_j >= p* is full micro contact (phi = 1).
+   dry share of the patch's real contact is f (point 4 with t_s and t_g = b / v_d), its dry area
+   phi f w_j; the rest of the patch holds the liquid in the micro valleys, as it holds air in the
+   dry run (point 6: phi is not part of alpha). p_j >= p* is full micro contact (phi = 1).
    The micro scale is taken as the same everywhere in the patch and frictionless.
 
 5b. A measured, self-affine substrate (``SelfAffineBand``; granite). The profile is sampled at dx,
@@ -101,9 +101,24 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    grows as lambda_1^-(2 - 2H) and E* with the finest scale's frequency v / lambda_1 (on the demo's
    granite, H = 0.86: P at 0.1 mm/s is 0.32 with lambda_1 = 0.5 um and 0.38 with 1 um, at 0.1 m/s
    0.09 and 0.14). The micro contacts are so small that they break their film at once: on such a
-   band alpha(v) is P(v), falling with speed as E' stiffens.
+   band every micro contact is dry within t_c, alpha = 1 at every speed (point 6), and P(v) with its
+   fall as E' stiffens is the dry run's contact as much as the wet run's.
 
-6. alpha(v) = sum_j w_j f_j / sum_j w_j, the dry fraction of the real contact area. The patches
+6. alpha(v) = sum_j w_j phi_j f_j / sum_j w_j phi_j: the dry share OF THE REAL CONTACT AREA, the
+   same area whose adhesion mu_adh,dry measures. Thesis Eq. 114 defines alpha = mu_adh,wet /
+   mu_adh,dry, mu_adh,dry = tau_s A_c(v) / sigma0 with A_c the hysteresis solution's patches and
+   tau_s fitted to the dry run (``labfric.models.adhesion``). The dry run touches the micro texture
+   on the same share phi_j of each patch (elastic contact: adhesion cannot flatten it; on the
+   multi-indenter's 20 um / 8 um wave the elastic energy to flatten it, pi E* A^2 / (4 lambda) =
+   10 J/m^2 at E* = 16.5 MPa, about 100 times a dry work of adhesion of order 0.1 J/m^2), so the dry
+   fit's tau_s A_c already carries sum_j w_j phi_j and its fall with speed (E' stiffening at the
+   micro scale's frequency): tau_s = tau_true sum w phi / sum w. The wet run's dry contact is
+   sum w phi f, and alpha = tau_true sum w phi f / (tau_true sum w phi) = the phi-weighted mean of
+   f. Dividing by sum w instead (the patches' whole area) would count the micro contact share and
+   its stiffening twice, once in the dry fit and once in alpha (``dry_share_of_patch_area`` in the
+   output is that quotient, a diagnostic). Limits: t_c -> inf with every film rupturing gives
+   alpha = 1 whatever phi (the drained fraction is the real-area share of the patches whose film
+   ruptures), t_c -> 0 gives 0, S >= 0 gives 0. The patches
    are those the hysteresis step solved: on a measured profile (granite) the solution has many
    patches, small sharp ones at high pressure among large blunt ones, which is where the
    difference between substrates comes from. Between the solved speeds alpha is interpolated
@@ -323,7 +338,7 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
     w, p = patches.widths_m, patches.pressures_Pa
     out = {"alpha": 0.0, "h_r_m": np.full(w.shape, np.nan), "t_s_s": np.full(w.shape, np.inf),
            "v_d_m_s": np.zeros(w.shape), "t_c_s": w / v, "below_molecule": 0, "above_sound": 0,
-           "held_by_surfactant": 0, "phi": np.ones(w.shape), "w_m": w}
+           "held_by_surfactant": 0, "phi": np.ones(w.shape), "w_m": w, "dry_share_of_patch_area": 0.0}
     if w.size == 0:
         return out
     a = 0.5 * w
@@ -357,8 +372,10 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
     t_s = np.where(held, np.inf, t_bulk + t_thin)
     E = np.asarray(modulus_of(v / (2.0 * w)), float)
     v_d = dewetting_speed(liquid.spreading_N_m, h_r, liquid.viscosity_Pa_s, E)
-    f = phi * patch_dry_fraction(w / v, t_s, b / v_d)
-    out.update(alpha=float((w * f).sum() / w.sum()), h_r_m=h_r, t_s_s=t_s, v_d_m_s=v_d,
+    f = patch_dry_fraction(w / v, t_s, b / v_d)  # the dry share of each patch's real (micro) contacts
+    real = w * phi  # the real contact in every patch, dry run and wet run alike (point 6)
+    out.update(alpha=float((real * f).sum() / real.sum()) if real.sum() > 0 else 0.0,
+               dry_share_of_patch_area=float((real * f).sum() / w.sum()), h_r_m=h_r, t_s_s=t_s, v_d_m_s=v_d,
                below_molecule=int(thin.sum()), held_by_surfactant=int(held.sum()),
                above_sound=int((v_d > liquid.sound_speed_m_s).sum()) if liquid.sound_speed_m_s else 0)
     return out
@@ -389,6 +406,9 @@ def alpha_curve(speeds, patch_sets: list[PatchSet], liquid: Liquid, modulus_of, 
                      "patches": int(near["t_c_s"].size),
                      "micro_contact_share": float((near["phi"] * near["w_m"]).sum() / near["w_m"].sum())
                      if near["w_m"].size else None,
+                     # the dry real contact over the patches' whole area (diagnostic; alpha is over the real contact)
+                     "dry_share_of_patch_area": (1 - weight) * a["dry_share_of_patch_area"]
+                     + weight * b["dry_share_of_patch_area"],
                      "h_rupture_min_m": float(np.nanmin(near["h_r_m"])) if finite.any() else None,
                      "h_rupture_max_m": float(np.nanmax(near["h_r_m"])) if finite.any() else None,
                      "squeeze_time_min_s": float(near["t_s_s"][finite].min()) if finite.any() else None,

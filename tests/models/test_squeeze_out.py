@@ -5,7 +5,9 @@ Truths: the closed-form Reynolds squeeze film of a rigid flat disc, h(t) = h0 / 
 (3 eta R^2)), written out here; the rigid strip's squeeze film integrated numerically from its load
 balance dh/dt = -p h^3 / (2 eta a^2) (scipy); the disjoining-pressure balance 2 |S| a_m^2 / h^3 = p;
 water's molecular volume (30 A^3, i.e. a_m = 0.31 nm); a dry patch growing at v_d averaged over
-residence times numerically; the limits S >= 0 -> 0, t_c -> inf -> the drained fraction, t_c -> 0 -> 0.
+residence times numerically; the limits S >= 0 -> 0, t_c -> inf -> the drained fraction, t_c -> 0 -> 0;
+the identity alpha = mu_adh,wet / mu_adh,dry (Eq. 114) with the dry run's real contact the same micro
+contacts as the wet run's: alpha = sum w phi f / sum w phi, written out by hand.
 """
 
 from __future__ import annotations
@@ -146,8 +148,12 @@ def test_two_scales_drain_the_bulk_then_break_the_film_and_keep_the_valleys_wet(
     micro = so.MicroScale(20e-6, 4e-6)
     patches = so.PatchSet(1e-3, np.array([200e-6]), np.array([0.5 * math.pi * 10e6 * 4e-6 / 20e-6]))
     water = _liquid(-41.88e-3)
-    # t_c -> inf: the drained fraction is the micro contact share (0.5 at half the full-contact pressure)
-    assert so.evaluate(1e-12, patches, water, E, micro=micro)["alpha"] == pytest.approx(0.5, rel=1e-6)
+    # t_c -> inf: every micro contact (0.5 of the patch at half the full-contact pressure) is dry: alpha
+    # = 1 of the real contact, the patch's dry area is half of it
+    long = so.evaluate(1e-12, patches, water, E, micro=micro)
+    assert long["phi"][0] == pytest.approx(0.5, rel=1e-6)
+    assert long["alpha"] == pytest.approx(1.0, rel=1e-6)
+    assert long["dry_share_of_patch_area"] == pytest.approx(0.5, rel=1e-6)
     assert so.evaluate(1e3, patches, water, E, micro=micro)["alpha"] == 0.0
     # the rupture time: the bulk film down to 2 A_m over the patch, then the micro contact (half-width
     # 5 um, pressure p / 0.5; a strip along the wave's crest, k = 2) down to h_r at that pressure
@@ -157,7 +163,7 @@ def test_two_scales_drain_the_bulk_then_break_the_film_and_keep_the_valleys_wet(
     t1 = 1.5 * ETA * 100e-6 ** 2 / (2 * p) / (8e-6) ** 2
     t2 = 2.0 * ETA * 5e-6 ** 2 / (2 * 2 * p) * (h_r ** -2 - (8e-6) ** -2)
     assert r["t_s_s"][0] == pytest.approx(t1 + t2, rel=1e-9)
-    assert r["alpha"] == pytest.approx(0.5 * float(so.patch_dry_fraction(200e-6 / 1e-2, t1 + t2, 5e-6 / r["v_d_m_s"][0])))
+    assert r["alpha"] == pytest.approx(float(so.patch_dry_fraction(200e-6 / 1e-2, t1 + t2, 5e-6 / r["v_d_m_s"][0])))
 
 
 def test_self_affine_band_moments_are_the_integrals_of_its_power_law():
@@ -188,12 +194,41 @@ def test_persson_contact_share_limits():
 
 
 def test_a_self_affine_band_keeps_its_valleys_wet_like_a_sine():
-    # t_c -> inf: the dry share of the patch is the micro contact share P (the rest holds liquid)
+    # t_c -> inf: the dry share of the patch is the micro contact share P (the rest holds liquid, as
+    # it holds air in the dry run): all of the real contact is dry, alpha = 1
     band = so.SelfAffineBand(hurst=0.8, prefactor=1e-3, lambda_long_m=50e-6, lambda_short_m=2e-6)
     water = so.Liquid("water", 1.002e-3, 0.31e-9, 1482.0, -41.88e-3)
     patches = so.PatchSet(1e-4, np.array([200e-6]), np.array([1e6]))
     E = lambda f: np.full_like(np.asarray(f, float), 7.5e6)  # noqa: E731
     out = so.evaluate(1e-9, patches, water, E, micro=band)
     phi, _ = so.persson_contact(1e6, band, 10e6)
-    assert out["phi"][0] == pytest.approx(float(phi)) and out["alpha"] == pytest.approx(float(phi), rel=1e-6)
+    assert out["phi"][0] == pytest.approx(float(phi)) and out["alpha"] == pytest.approx(1.0, rel=1e-6)
+    assert out["dry_share_of_patch_area"] == pytest.approx(float(phi), rel=1e-6)
     assert so.evaluate(1e3, patches, water, E, micro=band)["alpha"] < 1e-3  # t_c -> 0
+
+
+def test_alpha_is_the_dry_share_of_the_real_contact_that_the_dry_adhesion_measured():
+    """Eq. 114's identity: alpha = mu_adh,wet / mu_adh,dry. The dry run touches the same micro contacts
+    phi_j w_j of every patch (its adhesion tau A_c carries them through the fitted tau_s), the wet run
+    adds the dry share f_j of each: alpha = sum w phi f / sum w phi, not sum w phi f / sum w (which
+    would count phi, and its E' stiffening, once in the dry fit and again in alpha)."""
+    E = lambda f: np.full(np.shape(f), 7.5e6)  # noqa: E731  E* = 10 MPa
+    micro = so.MicroScale(20e-6, 4e-6)
+    p_star = math.pi * 10e6 * 4e-6 / 20e-6
+    # two patches: a small one at 0.8 p* (phi = 2/pi asin(sqrt 0.8) = 0.705), a wide one at 0.1 p*
+    patches = so.PatchSet(1e-3, np.array([50e-6, 400e-6]), np.array([0.8 * p_star, 0.1 * p_star]))
+    water = _liquid(-41.88e-3)
+    r = so.evaluate(3e-3, patches, water, E, micro=micro)
+    phi = 2 / math.pi * np.arcsin(np.sqrt([0.8, 0.1]))  # Westergaard, by hand
+    assert r["phi"] == pytest.approx(phi, rel=1e-12)
+    f = so.patch_dry_fraction(patches.widths_m / 3e-3, r["t_s_s"], 0.5 * phi * 20e-6 / r["v_d_m_s"])
+    assert 0.0 < f.min() < f.max() < 1.0  # the two patches are partly dry, unequally
+    w = patches.widths_m
+    tau, sigma0 = 0.3e6, 0.26e6  # any shear strength: it cancels
+    mu_adh_dry = tau * (w * phi).sum() / sigma0        # the dry run's real contact
+    mu_adh_wet = tau * (w * phi * f).sum() / sigma0    # its dry part in the wet run
+    assert r["alpha"] == pytest.approx(mu_adh_wet / mu_adh_dry, rel=1e-12)
+    assert r["dry_share_of_patch_area"] == pytest.approx((w * phi * f).sum() / w.sum(), rel=1e-12)
+    # one scale (phi = 1): the real contact is the patches themselves
+    one = so.evaluate(3e-3, patches, water, E)
+    assert one["alpha"] == pytest.approx(one["dry_share_of_patch_area"], rel=1e-12)

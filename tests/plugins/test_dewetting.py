@@ -175,7 +175,9 @@ def test_squeeze_out_micro_scale_sets_the_drained_fraction():
             points_per_decade=0, micro_scale="sine:wavelength=20e-6,amplitude=4e-6")
     rows = {p["speed_m_s"]: p for p in r.data["points"]}
     assert rows[1e-7]["micro_contact_share"] == pytest.approx(0.5, rel=1e-3)  # the 1000-point grid's width
-    assert rows[1e-7]["alpha_predicted"] == pytest.approx(0.5, rel=1e-3)       # long contact: all micro contacts dry
+    # long contact: every micro contact is dry, all of the real contact (alpha = 1), half the patch
+    assert rows[1e-7]["alpha_predicted"] == pytest.approx(1.0, rel=1e-5)
+    assert rows[1e-7]["dry_share_of_patch_area"] == pytest.approx(0.5, rel=1e-3)
     assert "micro scale" in r.data["scales"]
     with pytest.raises(InputError, match="micro_scale must be a sine"):
         run(results={"spreading": spreading, "hysteresis": hys}, storage_modulus=E, micro_scale="multi-indenter:micro=1")
@@ -214,7 +216,8 @@ def test_squeeze_out_on_the_measured_spectrum_extended_below_the_sampling():
     s2 = 2e-3 / (math.pi * 0.4) * (q1 ** 0.4 - qs ** 0.4)
     rows = {p["speed_m_s"]: p for p in r.data["points"]}
     assert rows[1e-7]["micro_contact_share"] == pytest.approx(erf(math.sqrt(2) * 1e6 / (10e6 * math.sqrt(s2))), rel=1e-3)
-    assert rows[1e-7]["alpha_predicted"] == pytest.approx(rows[1e-7]["micro_contact_share"], rel=1e-3)
+    assert rows[1e-7]["alpha_predicted"] == pytest.approx(1.0, rel=1e-5)
+    assert rows[1e-7]["dry_share_of_patch_area"] == pytest.approx(rows[1e-7]["micro_contact_share"], rel=1e-3)
     assert "self-affine band" in r.data["scales"] and "0.5 um" in r.data["scales"]
     with pytest.raises(InputError, match="micro_cutoff"):
         run(results={"spreading": spreading, "hysteresis": hys, "roughness": _roughness_power_law()},
