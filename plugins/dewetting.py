@@ -7,7 +7,9 @@ of ``labfric.models.squeeze_out`` (its docstring derives it): every contact patc
 solution (width, mean pressure; from its ``contact_pressure`` table) drains its film by Reynolds
 squeeze flow down to the rupture thickness h_r = (2|S| a_m^2/p)^(1/3), then a dry patch grows at
 v_d = S^2/(h_r eta E'); alpha(v) is the dry fraction of the real contact area within the contact
-time w/v. Output ``model`` = ``squeeze_out``, ``alpha_predicted`` {liquid: [alpha per speed]} on
+time w/v: of the micro contacts inside the patches where a finer scale is known (the dry run touches
+those same micro contacts, so alpha = mu_adh,wet / mu_adh,dry, Eq. 114, is their dry share; the
+squeeze_out docstring, point 6). Output ``model`` = ``squeeze_out``, ``alpha_predicted`` {liquid: [alpha per speed]} on
 ``speeds_m_s`` (the given speeds and ``points_per_decade`` between them), ``points`` with the
 per-speed diagnostics (rupture thickness, squeeze and contact times, largest v_d, counts of
 patches outside the model's range). Needs per liquid: viscosity, density and molar mass (the
@@ -467,7 +469,8 @@ def report(result: Result) -> ReportSection:
                 f"{d['patch_source']} of step {d.get('hysteresis_step')}, solved at "
                 f"{', '.join(f'{x:.3g}' for x in d['solved_speeds_m_s'])} m/s; E' from {d['modulus_source']}; "
                 f"{d['geometry']} squeeze film; {d.get('scales')}. Nothing here is fitted to a wet friction run.</p>")
-        cols = ["liquid", "speed_m_s", "alpha_predicted", "patches", "micro_contact_share", "h_rupture_min_m", "squeeze_time_min_s",
+        cols = ["liquid", "speed_m_s", "alpha_predicted", "patches", "micro_contact_share", "dry_share_of_patch_area",
+                "h_rupture_min_m", "squeeze_time_min_s",
                 "squeeze_time_max_s", "contact_time_min_s", "contact_time_max_s", "dewetting_speed_max_m_s",
                 "patches_below_molecule", "patches_above_sound_speed", "patches_held_by_surfactant",
                 "within_solved_speeds"]
