@@ -125,6 +125,25 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    linearly in log v (each neighbour's patches evaluated at the target speed); outside them the
    nearest solved speed's patches are used and the step warns.
 
+7. What the model does not reach (measured on the demo, ``labfric run sample_data/scene.toml --only
+   prediction_mi prediction_granite``). Every film that ruptures does so within milliseconds: on the
+   multi-indenter t_s = 2.2 ms (0.1 mm/s) .. 0.8 ms (0.1 m/s) against t_c = 2.3 s .. 1.8 ms, on
+   granite t_s <= 5 us against t_c >= 0.12 ms, and v_d ~ 200 m/s crosses a micro contact in
+   nanoseconds. So alpha is 1.00 at 0.1 mm/s on both substrates, 0.54 at 0.1 m/s on the multi-indenter
+   and 1.00 on granite, while the thesis reports about 0.35 at low speed (the synthetic truth's 0.35 /
+   0.33). Two thirds of the real contact wet after seconds would need liquid that cannot leave: none
+   of the drainage paths here is closed (the multi-indenter's micro valleys are channels along its
+   crests: Poiseuille flow over the patch half-width a empties them in about 12 eta a^2 / (p A_m^2)
+   = 4 us; the micro contact shares, 0.09-0.40, lie below the percolation of the contact area,
+   near 0.4-0.5 (Persson et al., Eur. Phys. J. E 35 (2012) 5), so the non-contact region percolates
+   and no pool is sealed). Candidates not built, each needing more than the inputs give:
+   dry contact enlarged by adhesion at the finest scales (the energy to flatten the granite band's
+   finest decade, 5-0.5 um, is about 0.24 J/m^2, of the order of a dry work of adhesion, so the dry
+   run may touch more than P there, the wet run not; on the multi-indenter's wave it is 10 J/m^2,
+   no); adsorbed water in the dry patches lowering tau_s (a wet shear strength, not measured).
+   Earlier versions (dewetting v5) divided the dry area by the patches' whole area and matched the
+   truth's level (0.395 / 0.322 at 0.1 mm/s) through the micro contact share, counted twice.
+
 Assumptions: isothermal, Newtonian, no cavitation or slip; the contact patch is flat and rigid
 during drainage (no elastohydrodynamic dimple); the rubber's deformation (patch sizes and
 pressures) is that of the dry hysteresis solution; the pressure is the patch mean; one nucleus per
