@@ -204,15 +204,15 @@ def _patch_sets(hys) -> tuple[list, str]:
         x = table["x_m"].to_numpy(float)
         for col in table.columns:
             if str(col).startswith("pressure_Pa_v="):
-                w, p = squeeze_out.contact_patches(x, table[col].to_numpy(float))
-                sets.append(squeeze_out.PatchSet(float(str(col).split("=", 1)[1]), w, p))
+                w, p, prof = squeeze_out.contact_patches(x, table[col].to_numpy(float), profiles=True)
+                sets.append(squeeze_out.PatchSet(float(str(col).split("=", 1)[1]), w, p, prof))
         source = f"hysteresis contact_pressure table ({x.size} points per period)"
     else:
         prof = (hys.data or {}).get("pressure_profiles") or {}
         x = np.asarray(prof.get("x_from_tip_m") or [], float)
         for v, p in zip(prof.get("speeds_m_s") or [], prof.get("pressure_Pa") or []):
-            w, pm = squeeze_out.contact_patches(x, np.asarray(p, float))
-            sets.append(squeeze_out.PatchSet(float(v), w, pm))
+            w, pm, prof = squeeze_out.contact_patches(x, np.asarray(p, float), profiles=True)
+            sets.append(squeeze_out.PatchSet(float(v), w, pm, prof))
         source = f"hysteresis pressure_profiles ({x.size} points per period, coarser than the solution)"
     sets = [s for s in sets if s.widths_m.size]
     if not sets:
@@ -491,7 +491,7 @@ def report(result: Result) -> ReportSection:
 ANALYSIS = Analysis(
     name="dewetting",
     function=dewetting,
-    version="6",
+    version="7",
     description="squeeze-out, rupture and dewetting of the lubricant film per contact patch of a hysteresis "
                 "solution: predicted alpha(v); without one, v_d = S^2/(h_min eta E') (Eq. 113, Hamrock-Dowson h_min)",
     uses=("spreading", "mastering", "prony", "hysteresis", "roughness"),

@@ -104,6 +104,22 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    band every micro contact is dry within t_c, alpha = 1 at every speed (point 6), and P(v) with its
    fall as E' stiffens is the dry run's contact as much as the wet run's.
 
+5c. Micro contacts along the patch (with the patches' pressure profiles, ``PatchSet.profiles``;
+   the dewetting step passes the hysteresis solution's field). The macro patch's pressure is not
+   uniform: Hertz-like, highest in the middle, zero at the edges, and the micro contacts follow it
+   (Reynolds' squeeze film is local: each micro contact drains under its own load, a distribution
+   of drain times over the patch instead of one). At each pressure sample x_i of patch j the finer
+   scale takes the local p(x_i): phi_i, b_i, p_i / phi_i, h_r,i and t_s,i = t_1,j + t_2,i (the bulk
+   drains over the whole patch under its mean pressure, t_1 of point 5). The rubber moves in +x
+   through the steady field of the substrate's frame (the hysteresis solvers' convention), so the
+   rubber at x_i entered the patch tau_i = (x_i - x_j,start) / v ago: its micro contact is dry where
+   tau_i > t_s,i, its dry patch (v_d (tau_i - t_s,i) / b_i)^2 of it (the growth law of point 3).
+   For a uniform pressure this is point 4's residence average (the samples' tau_i are uniform over
+   0..t_c); with the real field the high-pressure middle, whose micro contacts are the widest and
+   drain the slowest (t_2 ~ p^(5/6) at light load), is reached half-way through t_c, and the
+   leading edge's rubber has had no time: the fall with speed comes from the distribution of drain
+   times over the patch, not one. Without profiles, or with one scale, the patch mean is used.
+
 6. alpha(v) = sum_j w_j phi_j f_j / sum_j w_j phi_j: the dry share OF THE REAL CONTACT AREA, the
    same area whose adhesion mu_adh,dry measures. Thesis Eq. 114 defines alpha = mu_adh,wet /
    mu_adh,dry, mu_adh,dry = tau_s A_c(v) / sigma0 with A_c the hysteresis solution's patches and
@@ -127,10 +143,11 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
 
 7. What the model does not reach (measured on the demo, ``labfric run sample_data/scene.toml --only
    prediction_mi prediction_granite``). Every film that ruptures does so within milliseconds: on the
-   multi-indenter t_s = 2.2 ms (0.1 mm/s) .. 0.8 ms (0.1 m/s) against t_c = 2.3 s .. 1.8 ms, on
+   multi-indenter t_s = 2.2 ms (0.1 mm/s) .. 0.8 ms (0.1 m/s) at the patch mean pressure (point 5c:
+   0.16-0.37 ms at the patch edges, longer in its middle) against t_c = 2.3 s .. 1.8 ms, on
    granite t_s <= 5 us against t_c >= 0.12 ms, and v_d ~ 200 m/s crosses a micro contact in
-   nanoseconds. So alpha is 1.00 at 0.1 mm/s on both substrates, 0.54 at 0.1 m/s on the multi-indenter
-   and 1.00 on granite, while the thesis reports about 0.35 at low speed (the synthetic truth's 0.35 /
+   nanoseconds. So alpha is 1.00 at 0.1 mm/s on both substrates, 0.44 at 0.1 m/s on the multi-indenter
+   (0.54 with the patch mean, point 5c) and 1.00 on granite, while the thesis reports about 0.35 at low speed (the synthetic truth's 0.35 /
    0.33). Two thirds of the real contact wet after seconds would need liquid that cannot leave: none
    of the drainage paths here is closed (the multi-indenter's micro valleys are channels along its
    crests: Poiseuille flow over the patch half-width a empties them in about 12 eta a^2 / (p A_m^2)
@@ -233,9 +250,10 @@ def patch_dry_fraction(contact_time, rupture_time, growth_time):
     return np.clip(np.nan_to_num(f, nan=0.0), 0.0, 1.0)
 
 
-def contact_patches(x_m, pressure_Pa):
+def contact_patches(x_m, pressure_Pa, profiles: bool = False):
     """(widths m, mean pressures Pa) of the contiguous loaded stretches of one period of a
-    periodic pressure field on an even grid ``x_m``."""
+    periodic pressure field on an even grid ``x_m``; with ``profiles`` also each patch's pressure
+    samples in +x order (a list of arrays; the rubber enters a patch at its smallest x)."""
     x = np.asarray(x_m, float)
     p = np.asarray(pressure_Pa, float)
     if x.size < 2 or p.shape != x.shape:
@@ -243,15 +261,17 @@ def contact_patches(x_m, pressure_Pa):
     dx = float(x[1] - x[0])
     on = p > 0.0
     if not on.any():
-        return np.zeros(0), np.zeros(0)
+        return (np.zeros(0), np.zeros(0)) + (([],) if profiles else ())
     if on.all():
-        return np.array([dx * x.size]), np.array([float(p.mean())])
+        return (np.array([dx * x.size]), np.array([float(p.mean())])) + (([p.copy()],) if profiles else ())
     shift = -int(np.argmin(on))  # start on an unloaded point: no patch is cut by the period's end
     on, p = np.roll(on, shift), np.roll(p, shift)
     edges = np.flatnonzero(np.diff(np.r_[0, on.astype(int), 0]))
     starts, ends = edges[::2], edges[1::2]
     widths = (ends - starts) * dx
     loads = np.array([p[a:b].sum() * dx for a, b in zip(starts, ends)])
+    if profiles:
+        return widths, loads / widths, [p[a:b].copy() for a, b in zip(starts, ends)]
     return widths, loads / widths
 
 
@@ -345,6 +365,34 @@ class PatchSet:
     speed_m_s: float
     widths_m: np.ndarray
     pressures_Pa: np.ndarray
+    #: each patch's pressure samples on an even grid, in the rubber's direction of motion (+x):
+    #: with a finer scale, its micro contacts are then resolved along the patch (point 5c)
+    profiles: list | None = None
+
+
+def _micro_contacts(p, v: float, micro, modulus_of, band_modulus):
+    """(contact share phi, micro-contact half-width b, drainage height) of the finer scale at the
+    pressures ``p`` (docstring, points 5 and 5b)."""
+    if isinstance(micro, SelfAffineBand):
+        phi, b = persson_contact(p, micro, band_modulus)
+        return np.asarray(phi, float), np.asarray(b, float), 2.0 * math.sqrt(2.0 * micro.height_variance())
+    E_micro = np.asarray(modulus_of(np.full(np.shape(p), v / micro.wavelength_m)), float)
+    phi, b = westergaard_contact(p, micro.wavelength_m, micro.amplitude_m, E_micro / (1.0 - micro.poisson ** 2))
+    return np.asarray(phi, float), np.asarray(b, float), 2.0 * micro.amplitude_m  # a sine's 2 A
+
+
+def _samples(v: float, patches: PatchSet, resolved: bool):
+    """(patch index, pressure, width share dx, elapsed time since the patch's leading edge or None)
+    per evaluation point: each patch's pressure samples when resolved (point 5c), else the patch."""
+    w = patches.widths_m
+    if not resolved:
+        return np.arange(w.size), patches.pressures_Pa, w, None
+    n = np.array([len(q) for q in patches.profiles])
+    j = np.repeat(np.arange(w.size), n)
+    dx = w[j] / n[j]
+    # the rubber moves in +x: a sample's centre is (k + 1/2) dx past the leading edge
+    position = np.concatenate([np.arange(k) + 0.5 for k in n]) * dx
+    return j, np.concatenate(patches.profiles).astype(float), dx, position / v
 
 
 def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: str = "disc",
@@ -353,7 +401,9 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
     """alpha at sliding speed v (m/s) on one patch set, with the per-patch diagnostics.
     ``modulus_of(f)`` gives E' (Pa) at frequency f (Hz); ``micro`` the finer scale inside the
     patches (docstring, point 5), None for one scale; ``band_modulus`` the band's E* at v when
-    already known (``SelfAffineBand.effective_modulus``)."""
+    already known (``SelfAffineBand.effective_modulus``). With a finer scale and the patches'
+    pressure profiles the micro contacts are resolved along each patch (point 5c); the
+    rupture diagnostics (h_r_m, t_s_s, v_d_m_s) are then per pressure sample."""
     w, p = patches.widths_m, patches.pressures_Pa
     out = {"alpha": 0.0, "h_r_m": np.full(w.shape, np.nan), "t_s_s": np.full(w.shape, np.inf),
            "v_d_m_s": np.zeros(w.shape), "t_c_s": w / v, "below_molecule": 0, "above_sound": 0,
@@ -361,42 +411,45 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
     if w.size == 0:
         return out
     a = 0.5 * w
-    phi, b, p_local, t_bulk = np.ones(w.shape), a, p, np.zeros(w.shape)
+    j, p_at, dx, elapsed = _samples(v, patches, micro is not None and patches.profiles is not None)
+    phi, b, p_local, t_bulk, start = np.ones(p_at.shape), a[j], p_at, np.zeros(p_at.shape), start_film_m
     if micro is not None:
-        if isinstance(micro, SelfAffineBand):
-            E_band = band_modulus if band_modulus is not None else micro.effective_modulus(v, modulus_of)
-            phi, b = persson_contact(p, micro, E_band)
-            height = 2.0 * math.sqrt(2.0 * micro.height_variance())  # 2 sqrt(2) z_rms: a sine's 2 A
-        else:
-            E_micro = np.asarray(modulus_of(np.full(w.shape, v / micro.wavelength_m)), float)
-            phi, b = westergaard_contact(p, micro.wavelength_m, micro.amplitude_m, E_micro / (1.0 - micro.poisson ** 2))
-            height = 2.0 * micro.amplitude_m
+        if isinstance(micro, SelfAffineBand) and band_modulus is None:
+            band_modulus = micro.effective_modulus(v, modulus_of)
+        phi, b_micro, height = _micro_contacts(p_at, v, micro, modulus_of, band_modulus)
         full = phi >= 1.0  # full micro contact: the patch is one contact again
-        b = np.where(full, a, b)
-        p_local = p / np.maximum(phi, 1e-12)
-        # the macro patch drains the bulk liquid down to the micro peak-to-valley height
-        t_bulk = np.where(full, 0.0, squeeze_time(height, p, liquid.viscosity_Pa_s, a, start_film_m, geometry))
-    out["phi"] = phi
+        b = np.where(full, a[j], b_micro)
+        p_local = p_at / np.maximum(phi, 1e-12)
+        # the macro patch drains the bulk liquid down to the micro peak-to-valley height (its mean pressure)
+        t_bulk = np.where(full, 0.0, squeeze_time(height, p[j], liquid.viscosity_Pa_s, a[j], start_film_m, geometry))
+        start = np.where(full, start_film_m, height)
+    real = phi * dx  # the real contact, dry run and wet run alike (point 6)
+    out["phi"] = np.bincount(j, weights=real, minlength=w.size) / w
     if liquid.spreading_N_m >= 0.0:
         return out
     h_r = rupture_thickness(liquid.spreading_N_m, p_local, liquid.molecule_m)
     thin = h_r < liquid.molecule_m
     h_r = np.where(thin, liquid.molecule_m, h_r)
     held = h_r <= (liquid.stable_film_m or 0.0)  # the adsorbed layers stop the film before it ruptures
-    start = start_film_m if micro is None else np.where(phi >= 1.0, start_film_m, height)
     # the finer scale's contacts are strips (a sine's Westergaard ridges; a line scan's band in plane
     # strain): their film drains sideways (k = 2); a single-scale patch drains like the macro patch
     micro_geometry = "strip" if micro is not None else geometry
     t_thin = squeeze_time(h_r, p_local, liquid.viscosity_Pa_s, b, start, micro_geometry)
     t_s = np.where(held, np.inf, t_bulk + t_thin)
-    E = np.asarray(modulus_of(v / (2.0 * w)), float)
+    E = np.asarray(modulus_of(v / (2.0 * w[j])), float)
     v_d = dewetting_speed(liquid.spreading_N_m, h_r, liquid.viscosity_Pa_s, E)
-    f = patch_dry_fraction(w / v, t_s, b / v_d)  # the dry share of each patch's real (micro) contacts
-    real = w * phi  # the real contact in every patch, dry run and wet run alike (point 6)
+    if elapsed is None:
+        f = patch_dry_fraction(w / v, t_s, b / v_d)  # the dry share of each patch's real (micro) contacts
+    else:  # the dry share where the rubber is now: ruptured t_s ago or not yet, its dry patch (r / b)^2
+        f = np.where(elapsed > t_s, np.clip((elapsed - t_s) * v_d / b, 0.0, 1.0) ** 2, 0.0)
+
+    def patches_with(mask):
+        return int(np.unique(j[mask]).size)
+
     out.update(alpha=float((real * f).sum() / real.sum()) if real.sum() > 0 else 0.0,
                dry_share_of_patch_area=float((real * f).sum() / w.sum()), h_r_m=h_r, t_s_s=t_s, v_d_m_s=v_d,
-               below_molecule=int(thin.sum()), held_by_surfactant=int(held.sum()),
-               above_sound=int((v_d > liquid.sound_speed_m_s).sum()) if liquid.sound_speed_m_s else 0)
+               below_molecule=patches_with(thin), held_by_surfactant=patches_with(held),
+               above_sound=patches_with(v_d > liquid.sound_speed_m_s) if liquid.sound_speed_m_s else 0)
     return out
 
 

@@ -232,3 +232,58 @@ def test_alpha_is_the_dry_share_of_the_real_contact_that_the_dry_adhesion_measur
     # one scale (phi = 1): the real contact is the patches themselves
     one = so.evaluate(3e-3, patches, water, E)
     assert one["alpha"] == pytest.approx(one["dry_share_of_patch_area"], rel=1e-12)
+
+
+def test_micro_contacts_resolved_along_a_uniform_patch_are_the_residence_average():
+    # truth: point 4's closed-form residence average; a uniform pressure profile resolved in N samples
+    # (elapsed times (k + 1/2) dx / v) is its midpoint quadrature, exact to O(1/N^2) away from the kinks
+    E = lambda f: np.full(np.shape(f), 7.5e6)  # noqa: E731
+    micro = so.MicroScale(20e-6, 4e-6)
+    p = 0.3 * math.pi * 10e6 * 4e-6 / 20e-6
+    water = _liquid(-41.88e-3)
+    flat = so.PatchSet(1e-3, np.array([200e-6]), np.array([p]))
+    resolved = so.PatchSet(1e-3, np.array([200e-6]), np.array([p]), [np.full(4000, p)])
+    for v in (1e-4, 0.05, 0.12):  # all dry, partly dry, nearly wet
+        mean = so.evaluate(v, flat, water, E, micro=micro)
+        t_s = float(mean["t_s_s"][0])
+        closed = float(so.patch_dry_fraction(200e-6 / v, t_s, 0.5 * float(mean["phi"][0]) * 20e-6 / mean["v_d_m_s"][0]))
+        assert mean["alpha"] == pytest.approx(closed, rel=1e-12)
+        assert so.evaluate(v, resolved, water, E, micro=micro)["alpha"] == pytest.approx(closed, abs=1e-3)
+
+
+def test_micro_contacts_resolved_along_a_patch_take_the_local_pressure_and_the_elapsed_time():
+    # truth by hand: a patch whose leading half carries 0.1 p* and trailing half 0.6 p*; each half's
+    # micro contacts (Westergaard phi, b), rupture time t_1 (bulk, patch mean pressure) + t_2 (strip,
+    # local pressure / phi, h_r at it) written out here; a sample is dry once its elapsed time exceeds
+    # its t_s (v_d ~ 100 m/s crosses b at once); alpha = sum phi dry / sum phi over the samples
+    E = lambda f: np.full(np.shape(f), 7.5e6)  # noqa: E731
+    lam, A, E_star = 20e-6, 4e-6, 10e6
+    p_star = math.pi * E_star * A / lam
+    n, w, v = 200, 400e-6, 0.07  # t_c = 5.7 ms: t_s = 0.72 ms (leading half), 4.2 ms (trailing half)
+    prof = np.r_[np.full(n // 2, 0.1 * p_star), np.full(n // 2, 0.6 * p_star)]
+    patches = so.PatchSet(1e-3, np.array([w]), np.array([prof.mean()]), [prof])
+    water = _liquid(-41.88e-3)
+    r = so.evaluate(v, patches, water, E, micro=so.MicroScale(lam, A))
+    S, a_m = 41.88e-3, 3.1e-10
+    t1 = 1.5 * ETA * (w / 2) ** 2 / (2 * prof.mean()) / (2 * A) ** 2
+    elapsed = (np.arange(n) + 0.5) * w / n / v
+    num = den = 0.0
+    for k, pk in enumerate(prof):
+        phi = 2 / math.pi * math.asin(math.sqrt(pk / p_star))
+        b, pl = 0.5 * phi * lam, pk / phi
+        h_r = (2 * S * a_m ** 2 / pl) ** (1 / 3)
+        t2 = 2.0 * ETA * b ** 2 / (2 * pl) * (h_r ** -2 - (2 * A) ** -2)
+        num += phi * (elapsed[k] > t1 + t2)
+        den += phi
+    assert 0.2 < num / den < 0.9  # some samples still wet: the test sees the local times
+    assert r["alpha"] == pytest.approx(num / den, abs=2e-3)
+    assert r["phi"][0] == pytest.approx(den / n, rel=1e-9)
+    assert r["dry_share_of_patch_area"] == pytest.approx(num / n, abs=2e-3)
+
+
+def test_contact_patch_profiles_follow_the_field_in_the_rubber_direction():
+    x = np.arange(12) * 1e-6
+    p = np.array([0, 1, 2, 3, 0, 0, 5, 6, 0, 0, 0, 7.0]) * 1e6  # the last patch wraps round the period
+    w, pm, prof = so.contact_patches(x, p, profiles=True)
+    assert [list(q / 1e6) for q in prof] == [[1, 2, 3], [5, 6], [7]]
+    assert w == pytest.approx([3e-6, 2e-6, 1e-6]) and pm == pytest.approx([2e6, 5.5e6, 7e6])
