@@ -376,7 +376,7 @@ def _micro_contacts(p, v: float, micro, modulus_of, band_modulus):
     if isinstance(micro, SelfAffineBand):
         phi, b = persson_contact(p, micro, band_modulus)
         return np.asarray(phi, float), np.asarray(b, float), 2.0 * math.sqrt(2.0 * micro.height_variance())
-    E_micro = np.asarray(modulus_of(np.full(np.shape(p), v / micro.wavelength_m)), float)
+    E_micro = float(np.asarray(modulus_of(np.array([v / micro.wavelength_m])), float)[0])  # one frequency
     phi, b = westergaard_contact(p, micro.wavelength_m, micro.amplitude_m, E_micro / (1.0 - micro.poisson ** 2))
     return np.asarray(phi, float), np.asarray(b, float), 2.0 * micro.amplitude_m  # a sine's 2 A
 
@@ -436,7 +436,7 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
     micro_geometry = "strip" if micro is not None else geometry
     t_thin = squeeze_time(h_r, p_local, liquid.viscosity_Pa_s, b, start, micro_geometry)
     t_s = np.where(held, np.inf, t_bulk + t_thin)
-    E = np.asarray(modulus_of(v / (2.0 * w[j])), float)
+    E = np.asarray(modulus_of(v / (2.0 * w)), float)[j]  # per patch, then per sample
     v_d = dewetting_speed(liquid.spreading_N_m, h_r, liquid.viscosity_Pa_s, E)
     if elapsed is None:
         f = patch_dry_fraction(w / v, t_s, b / v_d)  # the dry share of each patch's real (micro) contacts
