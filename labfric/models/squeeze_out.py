@@ -369,6 +369,21 @@ class PatchSet:
     #: with a finer scale, its micro contacts are then resolved along the patch (point 5c)
     profiles: list | None = None
 
+    def samples(self):
+        """(patch index, pressure, width share dx, distance past the leading edge) of every pressure
+        sample of ``profiles``, made once per patch set (point 5c)."""
+        cached = self.__dict__.get("_samples")
+        if cached is None:
+            w = self.widths_m
+            n = np.array([len(q) for q in self.profiles])
+            j = np.repeat(np.arange(w.size), n)
+            dx = w[j] / n[j]
+            # the rubber moves in +x: a sample's centre is (k + 1/2) dx past the leading edge
+            first = np.repeat(np.cumsum(n) - n, n)
+            position = (np.arange(j.size) - first + 0.5) * dx
+            cached = self.__dict__["_samples"] = (j, np.concatenate(self.profiles).astype(float), dx, position)
+        return cached
+
 
 def _micro_contacts(p, v: float, micro, modulus_of, band_modulus):
     """(contact share phi, micro-contact half-width b, drainage height) of the finer scale at the
@@ -384,15 +399,10 @@ def _micro_contacts(p, v: float, micro, modulus_of, band_modulus):
 def _samples(v: float, patches: PatchSet, resolved: bool):
     """(patch index, pressure, width share dx, elapsed time since the patch's leading edge or None)
     per evaluation point: each patch's pressure samples when resolved (point 5c), else the patch."""
-    w = patches.widths_m
     if not resolved:
-        return np.arange(w.size), patches.pressures_Pa, w, None
-    n = np.array([len(q) for q in patches.profiles])
-    j = np.repeat(np.arange(w.size), n)
-    dx = w[j] / n[j]
-    # the rubber moves in +x: a sample's centre is (k + 1/2) dx past the leading edge
-    position = np.concatenate([np.arange(k) + 0.5 for k in n]) * dx
-    return j, np.concatenate(patches.profiles).astype(float), dx, position / v
+        return np.arange(patches.widths_m.size), patches.pressures_Pa, patches.widths_m, None
+    j, p_at, dx, position = patches.samples()
+    return j, p_at, dx, position / v
 
 
 def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: str = "disc",
@@ -444,7 +454,7 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
         f = np.where(elapsed > t_s, np.clip((elapsed - t_s) * v_d / b, 0.0, 1.0) ** 2, 0.0)
 
     def patches_with(mask):
-        return int(np.unique(j[mask]).size)
+        return int(np.count_nonzero(np.bincount(j[mask], minlength=w.size)))
 
     out.update(alpha=float((real * f).sum() / real.sum()) if real.sum() > 0 else 0.0,
                dry_share_of_patch_area=float((real * f).sum() / w.sum()), h_r_m=h_r, t_s_s=t_s, v_d_m_s=v_d,
