@@ -236,3 +236,32 @@ def test_squeeze_out_on_the_multi_indenter_takes_its_stated_micro_wave():
     r = run(results={"spreading": spreading, "hysteresis": hys}, storage_modulus=E, speeds=[1e-7], points_per_decade=0)
     assert r.data["points"][0]["micro_contact_share"] == pytest.approx(0.5, rel=1e-3)  # Westergaard at p*/2
     assert "stated micro wave" in r.data["scales"]
+
+
+def test_squeeze_out_resolves_the_micro_contacts_along_the_hysteresis_field():
+    # the step hands the hysteresis field's pressure samples to the model: a patch whose leading half
+    # carries 0.1 p* and trailing half 0.6 p* gives the alpha of that profile resolved along the
+    # patch, not of its mean pressure (truth: the model's hand-checked resolved evaluation,
+    # tests/models/test_squeeze_out.py)
+    import pandas as pd
+    from labfric.models import squeeze_out as so
+
+    spreading = Result(data={"systems": [{"liquid": "water", "spreading_coefficient_mN_m": -41.88}]})
+    E = 7.5e6
+    p_star = math.pi * E / 0.75 * 4e-6 / 20e-6
+    k = np.arange(2000)
+    x = k * 1e-6  # 2 mm period, a 400 um patch of 400 samples
+    p = np.where(k < 200, 0.1 * p_star, np.where(k < 400, 0.6 * p_star, 0.0))
+    hys = Result(data={"speeds_m_s": [0.07]}, tables={"contact_pressure": pd.DataFrame({"x_m": x, "pressure_Pa_v=0.07": p})},
+                 info={"step": "hysteresis"})
+    r = run(results={"spreading": spreading, "hysteresis": hys}, storage_modulus=E, speeds=[0.07], points_per_decade=0,
+            micro_scale="sine:wavelength=20e-6,amplitude=4e-6", liquid="water")
+    water = so.Liquid("water", r.data["points"][0]["viscosity_Pa_s"], r.data["points"][0]["molecule_m"], 1482.0, -41.88e-3)
+    modulus = lambda f: np.full(np.shape(f), E)  # noqa: E731
+    prof = p[p > 0]
+    resolved = so.PatchSet(0.07, np.array([400e-6]), np.array([prof.mean()]), [prof])
+    mean = so.PatchSet(0.07, np.array([400e-6]), np.array([prof.mean()]))
+    micro = so.MicroScale(20e-6, 4e-6)
+    want = so.evaluate(0.07, resolved, water, modulus, micro=micro)["alpha"]
+    assert r.data["alpha_predicted"]["water"][0] == pytest.approx(want, rel=1e-9)
+    assert abs(want - so.evaluate(0.07, mean, water, modulus, micro=micro)["alpha"]) > 5e-3  # not the mean
