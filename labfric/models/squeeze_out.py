@@ -106,7 +106,8 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
 
 5c. Micro contacts along the patch (with the patches' pressure profiles, ``PatchSet.profiles``;
    the dewetting step passes the hysteresis solution's field). The macro patch's pressure is not
-   uniform: Hertz-like, highest in the middle, zero at the edges, and the micro contacts follow it
+   uniform: Hertz-like (skewed by the rubber's loss), highest inside, zero at the edges, and the
+   micro contacts follow it
    (Reynolds' squeeze film is local: each micro contact drains under its own load, a distribution
    of drain times over the patch instead of one). At each pressure sample x_i of patch j the finer
    scale takes the local p(x_i): phi_i, b_i, p_i / phi_i, h_r,i and t_s,i = t_1,j + t_2,i (the bulk
@@ -146,9 +147,9 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    multi-indenter t_s = 2.2 ms (0.1 mm/s) .. 0.8 ms (0.1 m/s) at the patch mean pressure (point 5c:
    0.16-0.37 ms at the patch edges, longer in its middle) against t_c = 2.3 s .. 1.8 ms, on
    granite t_s <= 5 us against t_c >= 0.12 ms, and v_d ~ 200 m/s crosses a micro contact in
-   nanoseconds. So alpha is 1.00 at 0.1 mm/s on both substrates, 0.44 at 0.1 m/s on the multi-indenter
-   (0.54 with the patch mean, point 5c) and 1.00 on granite, while the thesis reports about 0.35 at low speed (the synthetic truth's 0.35 /
-   0.33). Two thirds of the real contact wet after seconds would need liquid that cannot leave: none
+   nanoseconds. So alpha is 1.00 at 0.1 mm/s on both substrates, 0.44 at 0.1 m/s on the
+   multi-indenter (0.54 with the patch mean, point 5c) and 1.00 on granite, while the thesis
+   reports about 0.35 at low speed (the synthetic truth's 0.35 / 0.33). Two thirds of the real contact wet after seconds would need liquid that cannot leave: none
    of the drainage paths here is closed (the multi-indenter's micro valleys are channels along its
    crests: Poiseuille flow over the patch half-width a empties them in about 12 eta a^2 / (p A_m^2)
    = 4 us; the micro contact shares, 0.09-0.40, lie below the percolation of the contact area,
@@ -163,8 +164,9 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
 
 Assumptions: isothermal, Newtonian, no cavitation or slip; the contact patch is flat and rigid
 during drainage (no elastohydrodynamic dimple); the rubber's deformation (patch sizes and
-pressures) is that of the dry hysteresis solution; the pressure is the patch mean; one nucleus per
-patch at its centre; no surfactant film stabilisation beyond what S says.
+pressures) is that of the dry hysteresis solution; the pressure is the patch mean for the bulk
+drainage and for one-scale patches (point 5c resolves the micro contacts); one nucleus per
+(micro) contact at its centre; no surfactant film stabilisation beyond what S says.
 """
 
 from __future__ import annotations
