@@ -149,8 +149,9 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    granite t_s <= 5 us against t_c >= 0.12 ms, and v_d ~ 200 m/s crosses a micro contact in
    nanoseconds. So alpha is 1.00 at 0.1 mm/s on both substrates, 0.44 at 0.1 m/s on the
    multi-indenter (0.54 with the patch mean, point 5c) and 1.00 on granite, while the thesis
-   reports about 0.35 at low speed (the synthetic truth's 0.35 / 0.33). Two thirds of the real contact wet after seconds would need liquid that cannot leave: none
-   of the drainage paths here is closed (the multi-indenter's micro valleys are channels along its
+   reports about 0.35 at low speed (the synthetic truth's 0.35 / 0.33). Two thirds of the real
+   contact wet after seconds would need liquid that cannot leave: none of the drainage paths here
+   is closed (the multi-indenter's micro valleys are channels along its
    crests: Poiseuille flow over the patch half-width a empties them in about 12 eta a^2 / (p A_m^2)
    = 4 us; the micro contact shares, 0.09-0.40, lie below the percolation of the contact area,
    near 0.4-0.5 (Persson et al., Eur. Phys. J. E 35 (2012) 5), so the non-contact region percolates
