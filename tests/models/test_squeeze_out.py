@@ -5,7 +5,9 @@ Truths: the closed-form Reynolds squeeze film of a rigid flat disc, h(t) = h0 / 
 (3 eta R^2)), written out here; the rigid strip's squeeze film integrated numerically from its load
 balance dh/dt = -p h^3 / (2 eta a^2) (scipy); the disjoining-pressure balance 2 |S| a_m^2 / h^3 = p;
 water's molecular volume (30 A^3, i.e. a_m = 0.31 nm); a dry patch growing at v_d averaged over
-residence times numerically; the limits S >= 0 -> 0, t_c -> inf -> the drained fraction, t_c -> 0 -> 0.
+residence times numerically; the limits S >= 0 -> 0, t_c -> inf -> the drained fraction, t_c -> 0 -> 0;
+the identity alpha = mu_adh,wet / mu_adh,dry (Eq. 114) with the dry run's real contact the same micro
+contacts as the wet run's: alpha = sum w phi f / sum w phi, written out by hand.
 """
 
 from __future__ import annotations
@@ -146,8 +148,12 @@ def test_two_scales_drain_the_bulk_then_break_the_film_and_keep_the_valleys_wet(
     micro = so.MicroScale(20e-6, 4e-6)
     patches = so.PatchSet(1e-3, np.array([200e-6]), np.array([0.5 * math.pi * 10e6 * 4e-6 / 20e-6]))
     water = _liquid(-41.88e-3)
-    # t_c -> inf: the drained fraction is the micro contact share (0.5 at half the full-contact pressure)
-    assert so.evaluate(1e-12, patches, water, E, micro=micro)["alpha"] == pytest.approx(0.5, rel=1e-6)
+    # t_c -> inf: every micro contact (0.5 of the patch at half the full-contact pressure) is dry: alpha
+    # = 1 of the real contact, the patch's dry area is half of it
+    long = so.evaluate(1e-12, patches, water, E, micro=micro)
+    assert long["phi"][0] == pytest.approx(0.5, rel=1e-6)
+    assert long["alpha"] == pytest.approx(1.0, rel=1e-6)
+    assert long["dry_share_of_patch_area"] == pytest.approx(0.5, rel=1e-6)
     assert so.evaluate(1e3, patches, water, E, micro=micro)["alpha"] == 0.0
     # the rupture time: the bulk film down to 2 A_m over the patch, then the micro contact (half-width
     # 5 um, pressure p / 0.5; a strip along the wave's crest, k = 2) down to h_r at that pressure
@@ -157,7 +163,7 @@ def test_two_scales_drain_the_bulk_then_break_the_film_and_keep_the_valleys_wet(
     t1 = 1.5 * ETA * 100e-6 ** 2 / (2 * p) / (8e-6) ** 2
     t2 = 2.0 * ETA * 5e-6 ** 2 / (2 * 2 * p) * (h_r ** -2 - (8e-6) ** -2)
     assert r["t_s_s"][0] == pytest.approx(t1 + t2, rel=1e-9)
-    assert r["alpha"] == pytest.approx(0.5 * float(so.patch_dry_fraction(200e-6 / 1e-2, t1 + t2, 5e-6 / r["v_d_m_s"][0])))
+    assert r["alpha"] == pytest.approx(float(so.patch_dry_fraction(200e-6 / 1e-2, t1 + t2, 5e-6 / r["v_d_m_s"][0])))
 
 
 def test_self_affine_band_moments_are_the_integrals_of_its_power_law():
@@ -188,12 +194,96 @@ def test_persson_contact_share_limits():
 
 
 def test_a_self_affine_band_keeps_its_valleys_wet_like_a_sine():
-    # t_c -> inf: the dry share of the patch is the micro contact share P (the rest holds liquid)
+    # t_c -> inf: the dry share of the patch is the micro contact share P (the rest holds liquid, as
+    # it holds air in the dry run): all of the real contact is dry, alpha = 1
     band = so.SelfAffineBand(hurst=0.8, prefactor=1e-3, lambda_long_m=50e-6, lambda_short_m=2e-6)
     water = so.Liquid("water", 1.002e-3, 0.31e-9, 1482.0, -41.88e-3)
     patches = so.PatchSet(1e-4, np.array([200e-6]), np.array([1e6]))
     E = lambda f: np.full_like(np.asarray(f, float), 7.5e6)  # noqa: E731
     out = so.evaluate(1e-9, patches, water, E, micro=band)
     phi, _ = so.persson_contact(1e6, band, 10e6)
-    assert out["phi"][0] == pytest.approx(float(phi)) and out["alpha"] == pytest.approx(float(phi), rel=1e-6)
+    assert out["phi"][0] == pytest.approx(float(phi)) and out["alpha"] == pytest.approx(1.0, rel=1e-6)
+    assert out["dry_share_of_patch_area"] == pytest.approx(float(phi), rel=1e-6)
     assert so.evaluate(1e3, patches, water, E, micro=band)["alpha"] < 1e-3  # t_c -> 0
+
+
+def test_alpha_is_the_dry_share_of_the_real_contact_that_the_dry_adhesion_measured():
+    """Eq. 114's identity: alpha = mu_adh,wet / mu_adh,dry. The dry run touches the same micro contacts
+    phi_j w_j of every patch (its adhesion tau A_c carries them through the fitted tau_s), the wet run
+    adds the dry share f_j of each: alpha = sum w phi f / sum w phi, not sum w phi f / sum w (which
+    would count phi, and its E' stiffening, once in the dry fit and again in alpha)."""
+    E = lambda f: np.full(np.shape(f), 7.5e6)  # noqa: E731  E* = 10 MPa
+    micro = so.MicroScale(20e-6, 4e-6)
+    p_star = math.pi * 10e6 * 4e-6 / 20e-6
+    # two patches: a small one at 0.8 p* (phi = 2/pi asin(sqrt 0.8) = 0.705), a wide one at 0.1 p*
+    patches = so.PatchSet(1e-3, np.array([50e-6, 400e-6]), np.array([0.8 * p_star, 0.1 * p_star]))
+    water = _liquid(-41.88e-3)
+    r = so.evaluate(3e-3, patches, water, E, micro=micro)
+    phi = 2 / math.pi * np.arcsin(np.sqrt([0.8, 0.1]))  # Westergaard, by hand
+    assert r["phi"] == pytest.approx(phi, rel=1e-12)
+    f = so.patch_dry_fraction(patches.widths_m / 3e-3, r["t_s_s"], 0.5 * phi * 20e-6 / r["v_d_m_s"])
+    assert 0.0 < f.min() < f.max() < 1.0  # the two patches are partly dry, unequally
+    w = patches.widths_m
+    tau, sigma0 = 0.3e6, 0.26e6  # any shear strength: it cancels
+    mu_adh_dry = tau * (w * phi).sum() / sigma0        # the dry run's real contact
+    mu_adh_wet = tau * (w * phi * f).sum() / sigma0    # its dry part in the wet run
+    assert r["alpha"] == pytest.approx(mu_adh_wet / mu_adh_dry, rel=1e-12)
+    assert r["dry_share_of_patch_area"] == pytest.approx((w * phi * f).sum() / w.sum(), rel=1e-12)
+    # one scale (phi = 1): the real contact is the patches themselves
+    one = so.evaluate(3e-3, patches, water, E)
+    assert one["alpha"] == pytest.approx(one["dry_share_of_patch_area"], rel=1e-12)
+
+
+def test_micro_contacts_resolved_along_a_uniform_patch_are_the_residence_average():
+    # truth: point 4's closed-form residence average; a uniform pressure profile resolved in N samples
+    # (elapsed times (k + 1/2) dx / v) is its midpoint quadrature, exact to O(1/N^2) away from the kinks
+    E = lambda f: np.full(np.shape(f), 7.5e6)  # noqa: E731
+    micro = so.MicroScale(20e-6, 4e-6)
+    p = 0.3 * math.pi * 10e6 * 4e-6 / 20e-6
+    water = _liquid(-41.88e-3)
+    flat = so.PatchSet(1e-3, np.array([200e-6]), np.array([p]))
+    resolved = so.PatchSet(1e-3, np.array([200e-6]), np.array([p]), [np.full(4000, p)])
+    for v in (1e-4, 0.05, 0.12):  # all dry, partly dry, nearly wet
+        mean = so.evaluate(v, flat, water, E, micro=micro)
+        t_s = float(mean["t_s_s"][0])
+        closed = float(so.patch_dry_fraction(200e-6 / v, t_s, 0.5 * float(mean["phi"][0]) * 20e-6 / mean["v_d_m_s"][0]))
+        assert mean["alpha"] == pytest.approx(closed, rel=1e-12)
+        assert so.evaluate(v, resolved, water, E, micro=micro)["alpha"] == pytest.approx(closed, abs=1e-3)
+
+
+def test_micro_contacts_resolved_along_a_patch_take_the_local_pressure_and_the_elapsed_time():
+    # truth by hand: a patch whose leading half carries 0.1 p* and trailing half 0.6 p*; each half's
+    # micro contacts (Westergaard phi, b), rupture time t_1 (bulk, patch mean pressure) + t_2 (strip,
+    # local pressure / phi, h_r at it) written out here; a sample is dry once its elapsed time exceeds
+    # its t_s (v_d ~ 100 m/s crosses b at once); alpha = sum phi dry / sum phi over the samples
+    E = lambda f: np.full(np.shape(f), 7.5e6)  # noqa: E731
+    lam, A, E_star = 20e-6, 4e-6, 10e6
+    p_star = math.pi * E_star * A / lam
+    n, w, v = 200, 400e-6, 0.07  # t_c = 5.7 ms: t_s = 0.72 ms (leading half), 4.2 ms (trailing half)
+    prof = np.r_[np.full(n // 2, 0.1 * p_star), np.full(n // 2, 0.6 * p_star)]
+    patches = so.PatchSet(1e-3, np.array([w]), np.array([prof.mean()]), [prof])
+    water = _liquid(-41.88e-3)
+    r = so.evaluate(v, patches, water, E, micro=so.MicroScale(lam, A))
+    S, a_m = 41.88e-3, 3.1e-10
+    t1 = 1.5 * ETA * (w / 2) ** 2 / (2 * prof.mean()) / (2 * A) ** 2
+    elapsed = (np.arange(n) + 0.5) * w / n / v
+    num = den = 0.0
+    for k, pk in enumerate(prof):
+        phi = 2 / math.pi * math.asin(math.sqrt(pk / p_star))
+        b, pl = 0.5 * phi * lam, pk / phi
+        h_r = (2 * S * a_m ** 2 / pl) ** (1 / 3)
+        t2 = 2.0 * ETA * b ** 2 / (2 * pl) * (h_r ** -2 - (2 * A) ** -2)
+        num += phi * (elapsed[k] > t1 + t2)
+        den += phi
+    assert 0.2 < num / den < 0.9  # some samples still wet: the test sees the local times
+    assert r["alpha"] == pytest.approx(num / den, abs=2e-3)
+    assert r["phi"][0] == pytest.approx(den / n, rel=1e-9)
+    assert r["dry_share_of_patch_area"] == pytest.approx(num / n, abs=2e-3)
+
+
+def test_contact_patch_profiles_follow_the_field_in_the_rubber_direction():
+    x = np.arange(12) * 1e-6
+    p = np.array([0, 1, 2, 3, 0, 0, 5, 6, 0, 0, 0, 7.0]) * 1e6  # the last patch wraps round the period
+    w, pm, prof = so.contact_patches(x, p, profiles=True)
+    assert [list(q / 1e6) for q in prof] == [[1, 2, 3], [5, 6], [7]]
+    assert w == pytest.approx([3e-6, 2e-6, 1e-6]) and pm == pytest.approx([2e6, 5.5e6, 7e6])
