@@ -70,6 +70,30 @@ def _collected(inputs: Inputs, name: str) -> dict:
     return out
 
 
+def outside_uncertainty(pred, half, mu_meas, mu_std):
+    """Per speed: does the measurement lie outside the prediction's 95 % band widened by the
+    measurement's own 95 % scatter (|pred - meas| > half + 1.96 sd_meas)? Both uncertainties are the
+    ones the prediction states; a miss beyond them is a model error, not noise."""
+    pred, half, mu_meas = (np.asarray(a, float) for a in (pred, half, mu_meas))
+    sd = np.nan_to_num(np.asarray(mu_std, float)) if mu_std is not None else np.zeros(len(pred))
+    return np.abs(pred - mu_meas) > half + Z95 * sd
+
+
+def _miss_warning(name, v, outside, rel, alpha, alpha_measured) -> str | None:
+    """The loud line when a condition's prediction misses its measurement beyond both uncertainties
+    at more than half of its speeds (the report's error table alone is easy to overlook)."""
+    n, k = len(outside), int(np.count_nonzero(outside))
+    if n == 0 or 2 * k <= n:
+        return None
+    i = int(np.argmax(np.abs(rel)))
+    text = (f"{name}: the prediction misses the measurement beyond both uncertainties at {k} of {n} speeds "
+            f"(RMS relative error {math.sqrt(np.mean(rel ** 2)):.0%}, {rel[i]:+.0%} at {v[i]:.3g} m/s)")
+    if alpha_measured is not None:
+        text += (f"; there alpha predicted {alpha[i]:.2f} against {alpha_measured[i]:.2f} from the run (Eq. 114): "
+                 "the wet model is what misses")
+    return text
+
+
 def _interp_grid(v, grid: pd.DataFrame, column: str):
     values = grid[column].to_numpy(dtype=float)
     return interpolate_log_speed(v, grid["speed_m_s"].to_numpy(float), values, "friction_prediction")
@@ -372,7 +396,7 @@ def friction_prediction(inputs: Inputs, params: dict) -> Result:
         max_iterations[0] = max(max_iterations[0], h["iterations"])
         return h
 
-    def condition_block(name, v, mu_meas, mu_std, alpha, alpha_note):
+    def condition_block(name, v, mu_meas, mu_std, alpha, alpha_note, alpha_measured=None):
         mu_hys = _interp_grid(v, grid, "mu_hys")
         mu_adh_dry = _interp_grid(v, grid, "mu_adh")
         sd = _interp_grid(v, grid, "mu_adh_std") if grid["mu_adh_std"].notna().all() else np.zeros(len(v))
@@ -393,9 +417,14 @@ def friction_prediction(inputs: Inputs, params: dict) -> Result:
             for i, row in enumerate(points):
                 row["mu_hys_parts"] = {s: float(interpolate_log_speed([v[i]], hv_, m_)[0]) for s, hv_, m_ in parts}
         rel_ok = np.abs(rel) if rel is not None else np.array([])
+        outside = outside_uncertainty(pred, half, mu_meas, mu_std) if mu_meas is not None else np.zeros(0, bool)
+        miss = _miss_warning(name, v, outside, rel, alpha, alpha_measured) if len(rel_ok) else None
+        if miss:
+            warnings.append(miss)
         conditions.append({"name": name, "points": points, "alpha_source": alpha_note,
                            "rms_relative_error": float(math.sqrt(np.mean(rel_ok ** 2))) if len(rel_ok) else None,
-                           "max_relative_error": float(np.max(rel_ok)) if len(rel_ok) else None})
+                           "max_relative_error": float(np.max(rel_ok)) if len(rel_ok) else None,
+                           "speeds_outside_uncertainty": int(np.count_nonzero(outside))})
 
     # dry: the adhesion fit's own measurement
     curve = adh.data.get("curve") or []
@@ -437,8 +466,9 @@ def friction_prediction(inputs: Inputs, params: dict) -> Result:
         else:
             alpha = rows["alpha_measured"].to_numpy(float)
             note = "measured (Eq. 114, the run's own data)"
+        alpha_measured = rows["alpha_measured"].to_numpy(float) if source == "predicted" else None
         condition_block(name, v, rows["mu_measured"].to_numpy(float), rows["mu_measured_std"].to_numpy(float),
-                        alpha, note)
+                        alpha, note, alpha_measured)
 
     substrate = None
     if hys is not None:
@@ -643,7 +673,7 @@ ANALYSIS = Analysis(
     headline=({"path": "conditions[].rms_relative_error", "label": "RMS error against the measurement", "unit": "%",
                "scale": 100.0, "over": "name", "over_unit": ""},),
     function=friction_prediction,
-    version="4",
+    version="5",
     description="predicted dry and wet friction (hysteresis + alpha adhesion) per condition against the "
                 "measured friction curves, with shares and errors",
     inputs=(),

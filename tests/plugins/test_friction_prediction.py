@@ -194,3 +194,36 @@ def test_report_sections_lead_with_the_prediction(scene_run, registry):
     errors = outcome.results["prediction"].tables["errors"]
     assert list(errors.columns[:4]) == ["condition", "points", "RMS relative error (%)", "max relative error (%)"]
     assert errors["RMS relative error (%)"].dtype.kind == "f"   # numbers, not text, in results.xlsx
+
+
+def test_a_miss_beyond_both_uncertainties_is_counted_per_speed():
+    """|pred - meas| > half + 1.96 sd: hand numbers on either side of the bound."""
+    from plugins.friction_prediction import Z95, _miss_warning, outside_uncertainty
+
+    pred = np.array([1.00, 1.00, 1.00, 1.00])
+    half = np.array([0.05, 0.05, 0.05, 0.05])
+    sd = np.array([0.01, 0.01, 0.0, np.nan])  # a missing scatter counts as none
+    meas = np.array([1.0 - 0.05 - Z95 * 0.01 + 1e-6, 1.0 + 0.05 + Z95 * 0.01 + 1e-3, 1.06, 0.949])
+    assert outside_uncertainty(pred, half, meas, sd).tolist() == [False, True, True, True]
+    v = np.array([1e-4, 1e-3, 1e-2, 1e-1])
+    rel = (pred - meas) / meas
+    text = _miss_warning("water", v, np.array([False, True, True, True]), rel, np.ones(4), np.full(4, 0.35))
+    assert text.startswith("water: the prediction misses the measurement beyond both uncertainties at 3 of 4 speeds")
+    assert "alpha predicted 1.00 against 0.35" in text
+    assert _miss_warning("dry", v, np.array([False, True, True, False]), rel, np.ones(4), None) is None  # half: quiet
+
+
+def test_each_condition_that_misses_its_measurement_says_so(scene_run):
+    """The warning is there exactly for the conditions whose points lie outside both uncertainties at
+    more than half of the speeds, recomputed here from the points themselves."""
+    _, res = scene_run
+    p = res["results"]["prediction"]
+    for c in p["conditions"]:
+        pts = c["points"]
+        outside = sum(abs(q["mu_predicted"] - q["mu_measured"])
+                      > (q["mu_predicted_hi"] - q["mu_predicted"]) + 1.959963984540054 * (q["mu_measured_std"] or 0.0)
+                      for q in pts)
+        assert c["speeds_outside_uncertainty"] == outside
+        warned = any(w.startswith(f"{c['name']}: the prediction misses the measurement") for w in p["warnings"])
+        assert warned == (2 * outside > len(pts)), c["name"]
+    assert c["name"] == "soap"
