@@ -14,7 +14,7 @@ from labfric.contact.fe import solve_fe_sliding
 from labfric.contact.fe_common import FEResolution, FESliding
 from labfric.contact.fe_finite import solve_fe_finite_sliding
 
-__all__ = ["FECurve", "solve_fe_curve", "solve_fe_ladder", "ladder_resolution", "solve_fe_steady_ladder", "STEADY_RUNGS"]
+__all__ = ["FECurve", "solve_fe_curve", "solve_fe_ladder", "ladder_resolution", "solve_fe_steady_ladder", "STEADY_RUNGS", "steady_estimate"]
 
 
 @dataclass
@@ -129,10 +129,41 @@ def solve_fe_ladder(profile, block, pressure_Pa: float, speeds: Sequence[float],
 STEADY_RUNGS = (8, 16, 32)
 
 
+#: the largest ratio of consecutive rung differences ``steady_estimate`` trusts: 2^3, third order
+#: at doubled elements (Q2 displacements converge at second order, the contact edges slower)
+MAX_RUNG_RATIO = 8.0
+
+
+def steady_estimate(mus: Sequence[float], mu_energy: float) -> float:
+    """The relative error estimate of the last of ``mus`` (mu from the force at the rungs so far,
+    each with twice the elements of the one before) on a rung whose mu from the dissipation is
+    ``mu_energy``: the larger of
+
+    * the distance to the rungs' limit: with three rungs whose differences d1, d2 shrink (same sign,
+      ratio r = d1 / d2 > 1, at most ``MAX_RUNG_RATIO``) the remaining geometric tail
+      |d2| / (r - 1) (Richardson's extrapolation with the measured order log2 r), else |d2| itself;
+    * the gap between mu from the force (the pressure on the slopes) and from the dissipation in the
+      arms: both converge to the same limit, so their gap bounds neither but flags a rung where one
+      of them is far off.
+
+    Why not the raw rung difference: on Hunter's cylinder at 1 mm/s (fitted meshes) mu converges
+    at order 1.4 (-3.8, -1.2, -0.24 % at 8, 16, 32 elements across the contact), so the last
+    difference (1.0 %) is four times the error while the tail (0.57 %) is twice it."""
+    scale = max(abs(mus[-1]), 1e-300)
+    gap = abs(mus[-1] - mu_energy) / scale
+    d2 = mus[-1] - mus[-2]
+    tail = abs(d2)
+    if len(mus) >= 3:
+        d1 = mus[-2] - mus[-3]
+        if d1 * d2 > 0.0 and abs(d1) > abs(d2):
+            tail = abs(d2) / (min(abs(d1 / d2), MAX_RUNG_RATIO) - 1.0)
+    return max(tail / scale, gap)
+
+
 def _steady_speed(args) -> tuple[list, list[dict]]:
     """One speed's steady FE ladder: the rungs of ``STEADY_RUNGS`` up to the first whose
-    estimate max(|mu_h - mu_2h|, |mu_h - mu_energy_h|) / |mu_h| (against the rung before, and
-    against the same rung's mu from the dissipation) is within the tolerance; the
+    estimate (``steady_estimate``: the rungs' remaining tail, the gap between mu from the force
+    and from the dissipation) is within the tolerance; the
     contact estimate (spectral) once for all rungs. Returns (states per rung, the rungs' records)."""
     from labfric.contact.fe_steady import SteadyResolution, contact_intervals, solve_fe_steady
 
@@ -142,11 +173,7 @@ def _steady_speed(args) -> tuple[list, list[dict]]:
     for n in rungs:
         state = solve_fe_steady(profile, block, pressure, speed, SteadyResolution.rung(n),
                                 estimate=(intervals, narrowest, loaded))
-        # the rung against the rung before, and the two ways to mu on this rung (the pressure on
-        # the slopes, the dissipation in the arms): both differences vanish with the mesh, and at
-        # low speed, where mu is a small asymmetry of a large pressure, the second is the larger
-        scale = max(abs(state.mu), 1e-300)
-        estimate = None if not states else max(abs(state.mu - states[-1].mu), abs(state.mu - state.mu_energy)) / scale
+        estimate = None if not states else steady_estimate([s.mu for s in states] + [state.mu], state.mu_energy)
         states.append(state)
         records.append({"elements_per_contact": n, "wall_time_s": state.wall_time_s, "error_estimate": estimate,
                         "contact_width_estimate_m": narrowest, **state.mesh_summary})

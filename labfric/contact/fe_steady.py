@@ -156,7 +156,7 @@ def contact_intervals(profile, block, pressure_Pa: float, speed_m_s: float, poin
     intervals = []
     for s in states:
         intervals += _runs(np.asarray(s.pressure_Pa) > 0.0, dx, period)
-    at_speed = _runs(np.asarray(states[0].pressure_Pa) > 0.0, dx, period)
+    at_speed = _refined_runs(np.asarray(states[0].pressure_Pa), dx)
     narrowest = min(b - a for a, b in at_speed)
     padded = [((a - margin * (b - a)) % period, (a - margin * (b - a)) % period + (1.0 + 2.0 * margin) * (b - a))
               for a, b in intervals]
@@ -180,6 +180,28 @@ def _runs(loaded: np.ndarray, dx: float, period: float) -> list[tuple[float, flo
     if start is not None:
         out.append((start, first_free))
     return [(a * dx - dx, a * dx + ((b - a) % points) * dx + dx) for a, b in out]
+
+
+def _refined_runs(p: np.ndarray, dx: float) -> list[tuple[float, float]]:
+    """The loaded runs of a periodic grid as intervals (start in [0, period), end possibly beyond)
+    with their edges between grid points, from the square-root pressure of a contact edge
+    (``contact.spectral.edge_offset``): the edges the fitted mesh puts its nodes on."""
+    from labfric.contact.spectral import contact_runs, edge_offset
+
+    if (p > 0.0).all():
+        return [(0.0, p.size * dx)]
+    start = int(np.argmin(p > 0.0))
+    q = np.roll(p, -start)
+    out = []
+    for a, b in contact_runs(p):
+        if b == a:
+            lo, hi = a - 0.5, a + 0.5
+        else:
+            lo, hi = a - edge_offset(q[a], q[a + 1]), b + edge_offset(q[b], q[b - 1])
+        lo = (lo + start) * dx
+        shift = math.floor(lo / (p.size * dx)) * p.size * dx
+        out.append((lo - shift, (hi + start) * dx - shift))
+    return out
 
 
 def _merge(intervals, period):
@@ -224,6 +246,7 @@ class SteadyMesh:
     columns: int
     rows: int
     smallest_m: float
+    column_edges_x: np.ndarray | None = None   # (columns + 1,) the element edges in x (mesh frame)
 
     @property
     def n_dofs(self) -> int:
@@ -260,15 +283,36 @@ def symmetric_positions(length: float, half_width: float, h: float, growth: floa
     return x
 
 
+def fitted_positions(length: float, lo: float, hi: float, n: int, growth: float, h_max: float) -> np.ndarray:
+    """Node positions over one period [lo - G, hi + G], G = (length - (hi - lo)) / 2: ``n`` equal
+    elements over the contact [lo, hi], so that its two edges are nodes, growing by ``growth`` per
+    element on both sides away from it (mirror images of each other), at most ``h_max``.
+
+    Why the edges on nodes: at low speed mu is a small asymmetry of a large pressure, and a node
+    set that resolves the contact's edges only to a node spacing moves mu by several % as an edge
+    crosses a node (Hunter at v tau / a0 = 0.009, 16 elements across the contact: +1.4 % to -4.8 %
+    as h changes by 6 %); on the fitted mesh the error falls smoothly with n."""
+    h = (hi - lo) / n
+    gap = 0.5 * (length - (hi - lo))
+    side = symmetric_positions(2.0 * gap, 0.0, h, growth, h_max)
+    side = side[side.size // 2:] - gap                               # 0 .. gap, graded from h
+    inner = np.linspace(lo, hi, n + 1)
+    return np.concatenate([lo - side[::-1], inner[1:-1], hi + side]) - (lo - gap)
+
+
 def build_steady_mesh(length: float, height: float, intervals, h: float, growth: float, h_max: float,
-                      centre: float | None = None) -> SteadyMesh:
+                      centre: float | None = None, fitted: tuple[float, float, int] | None = None) -> SteadyMesh:
     """The graded block over one period. With ``centre`` (a tip, one contact interval) the mesh
     is symmetric about it (``symmetric_positions``) and its x runs from centre - length/2;
     otherwise from 0, graded towards every interval (``graded_positions``)."""
     from skfem import Basis, ElementQuad1, ElementQuad2, ElementVector, MeshQuad
 
     offset = 0.0
-    if centre is not None and len(intervals) == 1:
+    if fitted is not None:
+        lo, hi, n = fitted
+        x = fitted_positions(length, lo, hi, n, growth, h_max)
+        offset = lo - 0.5 * (length - (hi - lo))
+    elif centre is not None and len(intervals) == 1:
         a, b = intervals[0]
         offset = centre - 0.5 * length
         half_width = max(centre - a, b - centre, 0.0)
@@ -320,7 +364,7 @@ def build_steady_mesh(length: float, height: float, intervals, h: float, growth:
     cx = cx + offset                               # the substrate's x of the face nodes
     centroid_y = np.repeat(mesh.p[1, mesh.t].mean(axis=0), n_qp)
     return SteadyMesh(length, height, n_u, n_p, E, Pq, ub.dx.ravel().copy(), xq, upstream, dx_up, lines, contact, cx, cw,
-                      centroid_y, y, n_el, x.size - 1, y.size - 1, float(np.min(np.diff(x))))
+                      centroid_y, y, n_el, x.size - 1, y.size - 1, float(np.min(np.diff(x))), x.copy())
 
 
 def _streamlines(xq: np.ndarray, yq: np.ndarray, length: float, tol: float):
@@ -365,6 +409,9 @@ class _SteadyOperator:
         x = m.dx_up[None, :] / (speed * tau[:, None])                 # (arms, n_q)
         self.a = np.exp(-x)
         self.b = -np.expm1(-x) / x
+        # the arms' inputs r_k: exact for the strain of the elements (quadratic along a line),
+        # with its jumps at element edges (``quadratic_arm_weights``)
+        self.stencil, self.weights = quadratic_arm_weights(m, speed * tau)
         self.two_G = 2.0 * G0 * g                                      # (arms,)
         self.line = m.lines                                            # (n_lines, per_line) qp indices
         local = G0 * (g_inf + self.two_G @ self.b / (2.0 * G0))        # (n_q,) instantaneous modulus
@@ -391,8 +438,7 @@ class _SteadyOperator:
         m = self.m
         n_q = m.weights.size
         e = (self.strain @ u).reshape(3, n_q, -1)
-        de = e - e[:, m.upstream]
-        r = self.b[:, None, :, None] * de[None]                        # (arms, 3, n_q, cols)
+        r = np.einsum("ajq,cjqk->acqk", self.weights, e[:, self.stencil])   # (arms, 3, n_q, cols)
         return _line_solve(self.a, r, self.line)
 
     def apply(self, x: np.ndarray) -> np.ndarray:
@@ -404,6 +450,98 @@ class _SteadyOperator:
         stress = np.tensordot(self.two_G, q, axes=(0, 0))              # (3, n_q, cols)
         y[:m.n_u] += self.load @ stress.reshape(3 * n_q, -1)
         return y
+
+
+def _relaxation_moments(t0: np.ndarray, t1: np.ndarray, ell: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(int e^(-t/ell) dt, int t e^(-t/ell) dt) over [t1, t0], 0 <= t1 <= t0, without cancellation for
+    ell much longer or much shorter than the interval (the factor 1 - e^(-z) (1 + z) by its series
+    for small z)."""
+    z = (t0 - t1) / ell
+    decay = np.exp(-t1 / ell)
+    one = -np.expm1(-z)
+    series = sum((-1.0) ** n * (n - 1) / math.factorial(n) * z ** n for n in range(2, 11))
+    phi = np.where(z < 0.05, series, one - z * np.exp(-z))
+    return ell * decay * one, decay * (t1 * ell * one + ell * ell * phi)
+
+
+def _lagrange(nodes: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The quadratic Lagrange basis through ``nodes`` (..., 3): (L_m(s), and L_m'(s) = alpha_m + beta_m s
+    as alpha, beta), each (..., 3)."""
+    value, alpha, beta = [], [], []
+    for m in range(3):
+        a, b = [nodes[..., n] for n in range(3) if n != m]
+        denominator = (nodes[..., m] - a) * (nodes[..., m] - b)
+        value.append((s - a) * (s - b) / denominator)
+        alpha.append(-(a + b) / denominator)
+        beta.append(2.0 / denominator)
+    return np.stack(value, -1), np.stack(alpha, -1), np.stack(beta, -1)
+
+
+def quadratic_arm_weights(m: SteadyMesh, relaxation_lengths: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The inputs of the arms' line recurrence q_k = a_k q_(k-1) + r_k, r_k = sum_j w_jk eps(s_jk):
+    the solution of dq/dx + q / ell = d eps/dx (ell = v tau_i, the relaxation length) between
+    consecutive quadrature points for the strain of the elements themselves. Along a streamline
+    (y = const) of a rectangular Q2 element the strain is a polynomial of degree 2 in x, fixed by
+    its values at the element's three Gauss points, so inside an element
+    r_k = int_(x_(k-1))^(x_k) e^(-(x_k - s)/ell) eps'(s) ds is exact in closed form
+    (``_relaxation_moments``), whatever ell / h.
+
+    Why not the linear interpolation between Gauss points (thesis Eq. 79-84, ``contact.fe``): when
+    ell is shorter than their spacing it is a backward difference, first order in the element size:
+    on Hunter's cylinder at v tau / a0 = 0.009 (ell = 1 um, 7 um elements) mu from the dissipation
+    was +3.2, +1.7, +0.9 % at 8, 16, 32 elements across the contact.
+
+    At an element edge X the C0 elements' strain jumps by J (an O(h^2) artefact: the continuum's
+    strain is continuous). An arm that remembers the edge over many elements (ell >> h) must see J,
+    or the strain it integrates drifts from the element strains; an arm with ell << h sees J as a
+    spike e^(-(x - X)/ell) that the Gauss points (0.11 h from the edge) sample badly (fed in full,
+    the dissipation's mu stalled at +0.7 % at 8-32 elements at 1 mm/s above). So J enters with the
+    share ell / (ell + h), 1 for long memories and ell / h for short ones; measured on Hunter's
+    cylinder, mu from the force and from the dissipation then converge from both sides at 1 mm/s
+    (-0.24 % and +0.19 % at 32 elements) and agree within 0.2 % at 16 elements at 100 mm/s.
+    Returns (stencil (6, n_q): the Gauss points of the own element and of the one upstream on the
+    same line, weights (arms, 6, n_q))."""
+    lines, X, L = m.lines, np.asarray(m.column_edges_x, dtype=float), m.length_m
+    per = lines.shape[1]
+    columns = X.size - 1
+    if per != 3 * columns:
+        raise ValueError("a streamline does not hold three Gauss points per element column")
+    xs = m.xq[lines]
+    if not np.allclose(xs, xs[0], rtol=0.0, atol=1e-9 * L):
+        raise ValueError("the streamlines' quadrature points are not aligned: the mesh is not a tensor mesh")
+    own = xs[0].reshape(columns, 3)                                  # Gauss x per column
+    up = np.roll(own, 1, axis=0)
+    up[0] -= L                                                       # the column upstream, periodically
+    ell = np.asarray(relaxation_lengths, dtype=float)[:, None]       # (arms, 1)
+    weights = np.zeros((ell.shape[0], 6, columns, 3))
+    for j in range(3):
+        xk = own[:, j]
+        start = own[:, j - 1] if j else X[:-1]                       # the interval in the own element
+        _, alpha, beta = _lagrange(own, xk)
+        E0, E1 = _relaxation_moments(xk - start, np.zeros_like(xk), ell)
+        weights[:, 3:, :, j] = np.moveaxis((alpha + beta * xk[:, None]) * E0[..., None] - beta * E1[..., None], -1, 1)
+        if j == 0:                                                   # the edge X_c: the jump and the upstream piece
+            value_own, _, _ = _lagrange(own, X[:-1])
+            value_up, alpha_u, beta_u = _lagrange(up, X[:-1])
+            E0, E1 = _relaxation_moments(xk - up[:, 2], xk - X[:-1], ell)
+            # the jump, weighted by the share ell / (ell + h) of an arm that remembers it (see the docstring)
+            size = 0.5 * (np.diff(X) + np.roll(np.diff(X), 1))
+            kernel = (ell / (ell + size) * np.exp(-(xk - X[:-1]) / ell))[..., None]   # (arms, columns, 1)
+            weights[:, 3:, :, 0] += np.moveaxis(kernel * value_own, -1, 1)
+            weights[:, :3, :, 0] = np.moveaxis((alpha_u + beta_u * xk[:, None]) * E0[..., None]
+                                               - beta_u * E1[..., None] - kernel * value_up, -1, 1)
+    stencil_line = np.empty((6, columns, 3), dtype=int)
+    idx = np.arange(per).reshape(columns, 3)
+    for n in range(3):
+        stencil_line[n] = np.roll(idx, 1, axis=0)[:, n][:, None]
+        stencil_line[3 + n] = idx[:, n][:, None]
+    stencil = np.empty((6, m.weights.size), dtype=int)
+    out = np.zeros((ell.shape[0], 6, m.weights.size))
+    flat = stencil_line.reshape(6, per)
+    for row in lines:
+        stencil[:, row] = row[flat]
+        out[:, :, row] = weights.reshape(ell.shape[0], 6, per)
+    return stencil, out
 
 
 def _line_solve(a: np.ndarray, r: np.ndarray, lines: np.ndarray) -> np.ndarray:
@@ -545,8 +683,11 @@ def solve_fe_steady(profile, block, pressure_Pa: float, speed_m_s: float,
     intervals, narrowest, loaded = estimate if estimate is not None else contact_intervals(
         profile, block, pressure_Pa, speed_m_s)[:3]
     h = narrowest / resolution.per_contact
+    fitted = None
+    if len(loaded) == 1 and loaded[0][1] - loaded[0][0] < 0.5 * period:
+        fitted = (loaded[0][0], loaded[0][1], resolution.per_contact)    # one contact: its edges on nodes
     m = build_steady_mesh(period, height, intervals, h, resolution.growth, max(h, period / resolution.max_fraction),
-                          centre=_tip(profile, intervals, period) if len(intervals) == 1 else None)
+                          centre=_tip(profile, intervals, period) if len(intervals) == 1 else None, fitted=fitted)
     op = _SteadyOperator(m, G0, g, tau, g_inf, block.bulk_modulus, speed_m_s)
     normal_force = pressure_Pa * period
     z_face = profile.height(m.contact_x)
