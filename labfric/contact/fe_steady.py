@@ -25,16 +25,20 @@ derivative is v d/dx and a point's history lies upstream (smaller x, periodicall
 Discretisation
 --------------
 Q2/Q1 Taylor-Hood quadrilaterals (inf-sup stable, locking-free up to nu = 1/2) on a tensor-product
-mesh: in x the element size is ``h`` inside the contact estimate and grows geometrically by
-``growth`` with the distance from it, up to ``h_max``; in y it starts at ``h`` on the contact face
-and grows by ``growth`` with depth. 3 x 3 Gauss points per element, so on a tensor mesh the
-quadrature points lie on horizontal lines y = const: the streamlines of the rubber's flow.
+mesh. In x, with one contact in the estimate, the mesh is fitted to it (``fitted_positions``):
+``per_contact`` equal elements between its two edges (the spectral estimate's square-root
+edges), so that both edges are nodes, growing geometrically by ``growth`` away from it up to
+``h_max``; with several contacts it is graded towards all of them (``graded_positions``). In y it
+starts at ``h`` on the contact face and grows by ``growth`` with depth. 3 x 3 Gauss points per
+element, so on a tensor mesh the quadrature points lie on horizontal lines y = const: the
+streamlines of the rubber's flow.
 
 Viscoelasticity along the streamlines: arm i carries the deviatoric stress h_i = 2 G0 g_i dev(q_i),
-q_i an internal strain with the recursive update of ``contact.fe`` (thesis Eq. 79-84, exact for a
-strain linear in time between two points), here between consecutive quadrature points k-1 -> k of
-a line, dt_k = (x_k - x_{k-1}) / v (periodically): q_k = a_k q_{k-1} + b_k (eps_k - eps_{k-1}),
-a_k = exp(-dt_k / tau_i), b_k = (1 - a_k) / (dt_k / tau_i). The stress is
+q_i an internal strain, dq/dt + q / tau_i = d eps/dt with d/dt = v d/dx, integrated between
+consecutive quadrature points k-1 -> k of a line: q_k = a_k q_{k-1} + r_k, a_k = exp(-dt_k / tau_i),
+dt_k = (x_k - x_{k-1}) / v (periodically), r_k exact for the quadratic strain of the elements
+(``quadratic_arm_weights``; the jumps of the C0 strain at element edges weighted by the share
+v tau / (v tau + h) of an arm that remembers them). The stress is
 2 G0 g_inf dev eps + sum_i h_i. The recurrence's periodic closure (the steady state) is exact:
 one sweep along each line from zero, then the homogeneous solution prod a_k times the closure
 constant. As unknowns of a sparse system the q_i made SuperLU fill 1e8 entries (30 s for one
@@ -57,14 +61,17 @@ the tip plane; the dissipation density by depth (rows of the mesh).
 
 The contact estimate comes first from the spectral method at 4096 points per period
 (``contact.spectral.solve_steady_contact``, at the speed and at rest): its loaded intervals,
-widened by ``margin`` of their width, are where the mesh is fine (with one lone contact the mesh
-is mirror-symmetric about its tip, ``symmetric_positions``), and the loaded ones at the speed are
-the first active set; the narrowest sets ``h``. The FE result does not depend on it beyond the mesh:
+widened by ``margin`` of their width, are where the mesh is fine, and the loaded ones at the
+speed (their edges between grid points from the square-root law, ``_refined_runs``) are the
+first active set; the narrowest sets ``h``; a lone contact narrower than half the period is the
+interval the mesh is fitted to. The FE result does not depend on it beyond the mesh:
 a contact outside the estimate is found by the active set's gap test.
 
-Known limit (bench fe, Hunter's cylinder): at low speed (v tau / a0 = 0.009) mu is a small
-asymmetry of a large pressure and converges slowly (-1.2 % at 32 elements across the contact,
--0.05 % at 48); the estimate (``fe_curve._steady_speed``) says so and the ladder refuses there.
+Measured (bench fe, Hunter's cylinder at v tau / a0 = 0.009, where mu is a small asymmetry of a
+large pressure): with the mesh graded about the tip instead of fitted, mu moved from +1.4 % to
+-4.8 % as h changed by 6 % (the contact edges crossing nodes); with the linear arm update it
+converged at first order. Fitted, with the quadratic update: -3.8, -1.2, -0.24 % at 8, 16, 32
+elements across the contact (the dissipation's mu +1.1, +0.5, +0.2 %).
 """
 
 from __future__ import annotations

@@ -86,3 +86,80 @@ def test_fe_ladder_that_misses_the_tolerance_refuses(monkeypatch):
                                 tolerance=1e-4)
     with pytest.raises(InputError, match=r"cannot reach the tolerance 0.0001.*v = 0.1 m/s.*8 elements across"):
         solve_hysteresis(problem)
+
+
+def test_arm_integrator_exact_for_a_quadratic_strain_on_a_graded_line():
+    """The arms' line recurrence (``quadratic_arm_weights`` + ``_line_solve``) against the closed
+    form: a Maxwell arm dq/dx + q / ell = eps'(x) under the periodic continuous strain
+    eps = (x - L/2)^2 (quadratic inside every element, a kink at the period's end) has the steady
+    solution q = 2 ell (x - L/2) - 2 ell^2 + C e^(-x/ell), C = 2 ell L / (1 - e^(-L/ell)); exact at
+    the Gauss points of an unevenly spaced line whether ell is much shorter or longer than h."""
+    from types import SimpleNamespace
+
+    from labfric.contact.fe_steady import _line_solve, quadratic_arm_weights
+
+    L = 1.0
+    edges = np.cumsum(np.r_[0.0, 1.0 + 0.5 * np.sin(np.arange(12))])
+    edges *= L / edges[-1]
+    gauss = np.array([-math.sqrt(0.6), 0.0, math.sqrt(0.6)])
+    xq = (0.5 * (edges[:-1] + edges[1:])[:, None] + 0.5 * np.diff(edges)[:, None] * gauss).ravel()
+    n = xq.size
+    upstream = np.roll(np.arange(n), 1)
+    dx_up = xq - xq[upstream]
+    dx_up[0] += L
+    mesh = SimpleNamespace(lines=np.arange(n)[None, :], xq=xq, column_edges_x=edges, length_m=L, weights=np.ones(n))
+    ell = np.array([0.003, 0.05, 30.0])                        # h / ell from 30 to 0.003
+    stencil, weights = quadratic_arm_weights(mesh, ell)
+    eps = (xq - 0.5 * L) ** 2
+    r = np.einsum("ajq,jq->aq", weights, eps[stencil])[:, None, :, None]
+    a = np.exp(-dx_up[None, :] / ell[:, None])
+    q = _line_solve(a, r, mesh.lines)[:, 0, :, 0]
+    C = 2.0 * ell * L / (-np.expm1(-L / ell))
+    exact = 2.0 * ell[:, None] * (xq - 0.5 * L) - 2.0 * ell[:, None] ** 2 + C[:, None] * np.exp(-xq / ell[:, None])
+    np.testing.assert_allclose(q, exact, rtol=1e-9, atol=1e-12 * L)
+
+
+def test_relaxation_moments_match_quadrature():
+    """The closed-form moments int e^(-t/ell) t^m dt (m = 0, 1) over [t1, t0], in the three regimes
+    (interval much shorter than, like, and much longer than ell), against adaptive quadrature."""
+    from scipy.integrate import quad
+
+    from labfric.contact.fe_steady import _relaxation_moments
+
+    for t1, t0, ell in ((0.2, 0.2 + 1e-7, 1.0), (0.1, 0.7, 0.4), (0.0, 3.0, 0.01), (1e-3, 2e-3, 1e6)):
+        E0, E1 = _relaxation_moments(np.array(t0), np.array(t1), np.array(ell))
+        assert float(E0) == pytest.approx(quad(lambda t: math.exp(-t / ell), t1, t0, epsabs=0, epsrel=1e-13)[0],
+                                          rel=1e-10)
+        assert float(E1) == pytest.approx(quad(lambda t: t * math.exp(-t / ell), t1, t0, epsabs=0,
+                                               epsrel=1e-13)[0], rel=1e-10)
+
+
+def test_steady_estimate_is_the_geometric_tail():
+    """A ladder whose error falls geometrically, mu_k = mu* (1 - 0.1 / 3^k): the estimate of the
+    last rung is its exact distance to mu* (the tail of the series); two rungs give the last
+    difference; the force/dissipation gap wins when it is larger."""
+    from labfric.contact.fe_curve import steady_estimate
+
+    mu_star = 0.01
+    mus = [mu_star * (1.0 - 0.1 / 3.0 ** k) for k in range(3)]
+    assert steady_estimate(mus, mus[-1]) == pytest.approx(abs(mus[-1] - mu_star) / mus[-1], rel=1e-9)
+    assert steady_estimate(mus[:2], mus[1]) == pytest.approx((mus[1] - mus[0]) / mus[1], rel=1e-12)
+    assert steady_estimate(mus, 1.05 * mus[-1]) == pytest.approx(0.05, rel=1e-9)
+
+
+def test_steady_fe_matches_hunter_at_low_speed_with_an_honest_estimate():
+    """v tau / a0 = 0.009 (1 mm/s: the relaxation length v tau = 1 um, 1/14 of the element): on the
+    mesh fitted to the contact (its edges on nodes) 16 elements across it are within 2 % of
+    Hunter's solution (the time-domain FE on main: 47 % off), the force and the dissipation agree
+    within 2 %, and the estimate from the rungs 8 and 16 is not below the true error."""
+    from labfric.contact.fe_curve import steady_estimate
+
+    profile, block = _hunter_case()
+    v = 1e-3
+    truth = hunter_solution(StandardLinearSolid.from_shear(G_INF, G_1, TAU), RADIUS, LOAD, v).mu
+    estimate = contact_intervals(profile, block, LOAD / PERIOD, v)[:3]
+    coarse, fine = (solve_fe_steady(profile, block, LOAD / PERIOD, v, SteadyResolution.rung(n), estimate=estimate)
+                    for n in (8, 16))
+    assert fine.mu == pytest.approx(truth, rel=2e-2)
+    assert fine.mu_energy == pytest.approx(fine.mu, rel=2e-2)
+    assert steady_estimate([coarse.mu, fine.mu], fine.mu_energy) >= abs(fine.mu / truth - 1.0)
