@@ -8,10 +8,11 @@ Methods (parameter ``method``):
   of height ``block_height`` bonded to a rigid back, a periodic substrate). Fast: an mu(v) curve in
   about a second.
 - ``fe``: finite elements. On a periodic block at small strain without ``resolution``: the
-  steady state in the substrate's frame (``labfric.contact.fe_steady``: Q2/Q1 elements graded
-  towards the contact from a spectral estimate of its width, the Prony arms integrated along the
-  streamlines), each speed up a ladder of 8, 16, 32 elements across the contact until its
-  estimate meets ``tolerance``; a ladder that ends above it refuses (exit 2, with the estimate
+  steady state in the substrate's frame (``labfric.contact.fe_steady``: Q2/Q1 elements fitted
+  to the contact of a spectral estimate (its edges on nodes) and graded away from it, the Prony
+  arms integrated exactly along the streamlines), each speed up a ladder of 8, 16, 32 elements
+  across the contact until its estimate (the ladder's Richardson tail, the force/dissipation
+  gap) meets ``tolerance``; a ladder that ends above it refuses (exit 2, with the estimate
   and the resolution). Otherwise (``block_length``, ``finite_strain``, or a given ``resolution``)
   the time-domain method of ``labfric.contact.fe`` (plane strain, mixed P2/P1 u-p elements, the
   Prony arms' recursive update, frictionless unilateral contact; a finite block of

@@ -534,9 +534,10 @@ def _fe_data(p: HysteresisProblem, block, profile, run: dict, notes: list[str]) 
     states, estimate, length = curve.states, curve.error_estimate, p.block_length_m
     resolution = run["resolution"]
     if scheme == "steady":
-        estimate_method = ("max(|mu_h - mu_2h|, |mu_h - mu_energy_h|) / |mu_h|: the steady FE result against the "
-                           "rung before on its ladder (half the elements across the contact, a faster growth away "
-                           "from it) and against its own mu from the dissipation")
+        estimate_method = ("max(tail, |mu_h - mu_energy_h| / |mu_h|): tail = the steady FE result's distance to the "
+                           "limit of its ladder (twice the elements across the contact per rung): from three rungs "
+                           "|d2| / (d1/d2 - 1) (Richardson with the measured order), from two |mu_h - mu_2h| / |mu_h|; "
+                           "and against its own mu from the dissipation")
     elif coarse is None:
         estimate_method = ("|mu_h - mu_2h| / |mu_h|: the FE result against half the elements and time steps"
                            + (" (the rung before on the ladder)" if run["ladder"] else ""))
