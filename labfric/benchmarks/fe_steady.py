@@ -10,10 +10,15 @@ suite ``fe``), the method=fe default on a periodic small-strain block (issue 21)
    1 % in under 15 s per speed (a quiet 2-core machine; main: 47 % off, or mu = 9e-17, in 45 s).
 2. The contact-width sweep: the same material and load on cylinders whose relaxed contact is 1/4
    to 1/100 of the period (radius scaled, load fixed), at the loss peak, against the spectral
-   method converged on the same periodic problem (65536 points).
+   method converged on the same periodic problem (65536 points). Targets: within 1 %, under 15 s.
+3. A deep block standing in for Hunter's half-space: the same cylinder at the loss peak on blocks
+   10 and 40 mm deep (period twice the depth), against Hunter and against the spectral method on
+   the same block (which separates the depth's error from the FE's). Target: the 40 mm block
+   within 1 % of Hunter.
 
-The CONTACT rolling cylinder (Vollebregt) is not here: its reference numbers are not in the
-repository's reference material.
+The CONTACT rolling cylinder (Vollebregt) is not here: its input deck (``examples/visc_cylindr.inp``
+of the public CONTACT repository, after Wang & Knothe 1993) is public, its results are not in the
+repository's reference material, and it rolls two viscoelastic cylinders with traction.
 """
 
 from __future__ import annotations
@@ -34,21 +39,7 @@ def _sls():
 
 
 def _solve(profile, speed: float, tolerance: float = 0.01):
-    from labfric.contact import solve_hysteresis
-    from labfric.contact.hysteresis import HysteresisProblem
-
-    sls = _sls()
-    problem = HysteresisProblem(material=sls, series=sls, terms=[profile], pressure_Pa=LOAD / PERIOD,
-                                speeds_m_s=[speed], method="fe", method_reason="benchmark", block_height_m=HEIGHT,
-                                tolerance=tolerance)
-    from labfric.errors import InputError
-
-    wall, cpu = time.perf_counter(), time.process_time()
-    try:
-        data = solve_hysteresis(problem).data
-    except InputError as refusal:     # the ladder could not reach the tolerance: no number
-        data = {"refused": str(refusal)}
-    return data, time.perf_counter() - wall, time.process_time() - cpu
+    return _solve_at(profile, speed, HEIGHT, PERIOD, tolerance)
 
 
 def hunter_table(quick: bool = False) -> Table:
@@ -72,7 +63,8 @@ def hunter_table(quick: bool = False) -> Table:
         table.add(v, truth, data["mu_hys"][0], abs(data["mu_hys"][0] / truth - 1.0), data["error_estimate"],
                   rung["elements_per_contact"], rung["elements"], wall, cpu)
     table.notes.append("main (time-domain FE, 64 elements per period): 47 % off at 1 mm/s, mu = 8.9e-17 at 10 and "
-                       "100 mm/s, 45 s; felupe 3-7 % in 24-42 s (issue 21)")
+                       "100 mm/s, 45 s; felupe 3-7 % in 24-42 s (issue 21); the first steady FE (graded about the "
+                       "tip, linear arm update): 1 mm/s refused (estimate 1.6 % at 32 elements, 18.8 s)")
     table.notes.append("cpu_s: process CPU time (the machine may be shared: the wall time then overstates)")
     table.target("within 1 % of Hunter in under 15 s per speed",
                  all(r[3] < 0.01 and r[7] < 15 for r in table.rows),
@@ -108,9 +100,70 @@ def width_table(quick: bool = False) -> Table:
     table.target("within 1 % of the spectral method at every width", all(r[4] < 0.01 for r in table.rows),
                  ", ".join(f"1/{1 / r[0]:.0f}: " + ("refused" if r[3] == "refused" else f"{r[4]:.2%}")
                            for r in table.rows))
+    table.target("under 15 s per width", all(r[6] < 15 for r in table.rows),
+                 ", ".join(f"1/{1 / r[0]:.0f}: {r[6]:.1f} s ({r[7]:.1f} s CPU)" for r in table.rows))
     return table
+
+
+def halfspace_table(quick: bool = False) -> Table:
+    """Hunter's cylinder on the half-space it was solved for: the periodic block deepened (period
+    twice the depth) until the isolated contact is a 1/140 .. 1/560 of the period, at the loss peak.
+    The FE against Hunter (the half-space) and against the spectral method on the same periodic
+    block (65,536 points): the first difference is the depth's error plus the FE's, the second the
+    FE's alone."""
+    from labfric.contact.analytic import StandardLinearSolid, hunter_solution
+    from labfric.contact.spectral import ViscoelasticBlock, solve_steady_contact
+    from labfric.contact.substrates import SineProfile
+
+    v = 0.1
+    truth = hunter_solution(StandardLinearSolid.from_shear(G_INF, G_1, TAU), RADIUS, LOAD, v).mu
+    table = Table("hysteresis FE (steady): a deep block standing in for Hunter's half-space, R = 2 mm, 20 N/m, "
+                  "SLS tau = 1 ms, v = 0.1 m/s (the loss peak), period = 2 x depth, tolerance 0.01",
+                  ["depth_m", "period_m", "mu_hunter", "mu_spectral", "mu_fe", "fe_vs_hunter", "fe_vs_spectral",
+                   "spectral_vs_hunter", "error_estimate", "wall_s", "cpu_s"])
+    for depth in ((40e-3,) if quick else (10e-3, 40e-3)):
+        period = 2.0 * depth
+        natural = period ** 2 / (4 * math.pi ** 2 * RADIUS)
+        profile = SineProfile(period, max(6e-3, 1.2 * natural), tip_radius=RADIUS)
+        block = ViscoelasticBlock(_sls(), 0.5, depth)
+        spectral = solve_steady_contact(profile, block, LOAD / period, v, 65536, tol=1e-9).mu
+        data, wall, cpu = _solve_at(profile, v, depth, period)
+        if "refused" in data:
+            table.add(depth, period, truth, spectral, "refused", *(float("nan"),) * 3, float("nan"), wall, cpu)
+            table.notes.append(f"depth {depth:g} m: {data['refused']}")
+            continue
+        mu = data["mu_hys"][0]
+        table.add(depth, period, truth, spectral, mu, abs(mu / truth - 1.0), abs(mu / spectral - 1.0),
+                  abs(spectral / truth - 1.0), data["error_estimate"], wall, cpu)
+    table.notes.append("Vollebregt's CONTACT viscoelastic cylinder (examples/visc_cylindr.inp, after Wang & Knothe "
+                       "1993) is not this row: its input deck is public, its results are not in the reference "
+                       "material, and it rolls two viscoelastic cylinders with traction; Hunter's closed form is "
+                       "the frictionless half-space that the FE's deep block stands in for")
+    table.target("the deepest block within 1 % of Hunter's half-space", bool(table.rows) and all(
+        isinstance(r[4], float) and r[5] < 0.01 for r in table.rows[-1:]),
+                 ", ".join(f"depth {r[0] * 1e3:g} mm: " + ("refused" if r[4] == "refused" else f"{r[5]:.2%}")
+                           for r in table.rows))
+    return table
+
+
+def _solve_at(profile, speed: float, depth: float, period: float, tolerance: float = 0.01):
+    """``_solve`` at the load LOAD on another period and depth."""
+    from labfric.contact import solve_hysteresis
+    from labfric.contact.hysteresis import HysteresisProblem
+    from labfric.errors import InputError
+
+    sls = _sls()
+    problem = HysteresisProblem(material=sls, series=sls, terms=[profile], pressure_Pa=LOAD / period,
+                                speeds_m_s=[speed], method="fe", method_reason="benchmark", block_height_m=depth,
+                                tolerance=tolerance)
+    wall, cpu = time.perf_counter(), time.process_time()
+    try:
+        data = solve_hysteresis(problem).data
+    except InputError as refusal:
+        data = {"refused": str(refusal)}
+    return data, time.perf_counter() - wall, time.process_time() - cpu
 
 
 def run(quick: bool = False) -> list[Table]:
     # quick: Hunter at the loss peak only (about 5 s); the sweep and the slow speeds in the full run
-    return [hunter_table(quick)] + ([] if quick else [width_table(quick)])
+    return [hunter_table(quick)] + ([] if quick else [width_table(quick), halfspace_table(quick)])
