@@ -163,3 +163,20 @@ def test_steady_fe_matches_hunter_at_low_speed_with_an_honest_estimate():
     assert fine.mu == pytest.approx(truth, rel=2e-2)
     assert fine.mu_energy == pytest.approx(fine.mu, rel=2e-2)
     assert steady_estimate([coarse.mu, fine.mu], fine.mu_energy) >= abs(fine.mu / truth - 1.0)
+
+
+def test_fitted_mesh_puts_the_contact_edges_on_nodes():
+    """``fitted_positions``: one period, n equal elements between the two edges (both of them
+    nodes), sizes growing by at most the growth away from them, at most h_max, mirror-symmetric
+    about the contact's centre."""
+    from labfric.contact.fe_steady import fitted_positions
+
+    lo, hi, n, L = 0.31, 0.37, 12, 1.0
+    x = fitted_positions(L, lo, hi, n, 1.3, 0.1)
+    assert x[0] == pytest.approx(0.0, abs=1e-15) and x[-1] == pytest.approx(L)
+    offset = lo - 0.5 * (L - (hi - lo))
+    inside = x[(x + offset >= lo - 1e-12) & (x + offset <= hi + 1e-12)] + offset
+    np.testing.assert_allclose(inside, np.linspace(lo, hi, n + 1), atol=1e-12)
+    sizes = np.diff(x)
+    assert sizes.max() <= 0.1 + 1e-12 and (sizes[1:] / sizes[:-1]).max() <= 1.3 + 1e-9
+    np.testing.assert_allclose(sizes, sizes[::-1], atol=1e-12)
