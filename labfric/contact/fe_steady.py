@@ -622,6 +622,18 @@ class _ContactSystem:
         self.op, self.contact = op, contact
         self.Z: dict[int, np.ndarray] = {}            # face node -> K_loc^-1 S^T e_j
 
+    def prepare(self, nodes) -> None:
+        """The compliance columns of the face ``nodes`` not yet known, in one multi-column LU solve
+        (SuperLU's triangular sweeps cost less per column with many right-hand sides)."""
+        missing = [int(j) for j in nodes if int(j) not in self.Z]
+        if not missing:
+            return
+        units = np.zeros((self.op.n, len(missing)))
+        units[self.contact[missing], np.arange(len(missing))] = 1.0
+        solved = self.op.lu.solve(units)
+        for k, j in enumerate(missing):
+            self.Z[j] = np.ascontiguousarray(solved[:, k])
+
     def column(self, j: int) -> np.ndarray:
         if j not in self.Z:
             unit = np.zeros(self.op.n)
@@ -636,6 +648,7 @@ class _ContactSystem:
         op, n = self.op, self.op.n
         dofs = self.contact[active]
         k = active.size
+        self.prepare(active)
         Zl = np.stack([self.column(j) for j in active], axis=1)       # (n, k)
         small = np.zeros((k + 1, k + 1))
         small[:k, :k] = Zl[dofs]
@@ -701,6 +714,7 @@ def solve_fe_steady(profile, block, pressure_Pa: float, speed_m_s: float,
     system = _ContactSystem(op, m.contact)
     active = _start_set(m.contact_x, loaded, period)
     scale = float(np.ptp(z_face)) or 1.0
+    system.prepare(active)
     c = 1.0 / float(np.mean([system.column(j)[m.contact[j]] for j in active]))   # force per gap
     start, seen, iterations = None, set(), 0
     for _ in range(60):
