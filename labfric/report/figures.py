@@ -191,10 +191,90 @@ def shared_text_caches():
     mtext.TextToPath = lambda: shared  # what RendererBase.__init__ calls
     RendererSVG.get_text_width_height_descent = extent
     try:
-        yield
+        with _ticks_once_per_pass(), _text_layouts_shared():
+            yield
     finally:
         mtext.TextToPath = original_class
         RendererSVG.get_text_width_height_descent = original_extent
+
+
+@contextmanager
+def _ticks_once_per_pass():
+    """Each axis' ticks located, formatted and measured once per state of the axis, not once per
+    caller. matplotlib's ``Axis._update_ticks`` (locate the ticks, format their labels, move the
+    Tick artists) runs about ten times per axis and pass: for the axis' own bounding box, its
+    label's position, its siblings' label positions, its draw; and each time its tick labels are
+    measured again. What it returns depends only on the view interval, the axes' box on the canvas
+    (the transform and the tick space), the locators and formatters and the tick parameters, all in
+    the key; the answers are forgotten when the context ends (a new pass of the layout, a new
+    figure). The Tick artists hold what the last call set, which is what the same key sets again."""
+    from matplotlib.axis import Axis
+
+    original_update, original_boxes = Axis._update_ticks, Axis._get_ticklabel_bboxes
+    memo: dict = {}
+
+    def state(axis):
+        return (tuple(axis.get_view_interval()), axis.axes.bbox.bounds, axis.axes.figure.dpi,
+                axis.major.locator, axis.major.formatter, axis.minor.locator, axis.minor.formatter,
+                repr(axis._major_tick_kw), repr(axis._minor_tick_kw), len(axis.majorTicks), len(axis.minorTicks))
+
+    def update_ticks(axis):
+        key = (id(axis), "ticks")
+        found = memo.get(key)
+        now = state(axis)
+        if found is None or found[0] != now:
+            ticks = original_update(axis)
+            found = memo[key] = (state(axis), ticks)  # the state after: ticks it made are counted
+        return list(found[1])
+
+    def label_boxes(axis, ticks, renderer):
+        key = (id(axis), "boxes", id(renderer))
+        now = (state(axis), [id(t) for t in ticks])
+        found = memo.get(key)
+        if found is None or found[0] != now:
+            found = memo[key] = (now, original_boxes(axis, ticks, renderer), renderer)
+        return list(found[1][0]), list(found[1][1])
+
+    Axis._update_ticks, Axis._get_ticklabel_bboxes = update_ticks, label_boxes
+    try:
+        yield
+    finally:
+        Axis._update_ticks, Axis._get_ticklabel_bboxes = original_update, original_boxes
+        memo.clear()
+
+
+#: text layouts (line metrics, box relative to the text's anchor) by everything they depend on
+_TEXT_LAYOUTS: dict = {}
+
+
+@contextmanager
+def _text_layouts_shared():
+    """A text's layout (``Text._get_layout``: its lines' extents and its box about its anchor) is
+    the same for the same string, font, rotation, alignment, line spacing and resolution: computed
+    once per process instead of once per tick label per pass (a tenth of a report's drawing). Texts
+    that wrap (their width depends on the figure) or whose rotation follows their transform, and
+    TeX, are laid out by matplotlib as before."""
+    from matplotlib.text import Text
+
+    original = Text._get_layout
+
+    def layout(text, renderer):
+        if text.get_wrap() or text.get_usetex() or getattr(text, "_transform_rotates_text", False) \
+                or type(text).__name__ not in ("Text", "Annotation"):
+            return original(text, renderer)
+        key = (text.get_text(), text._fontproperties.copy(), text.get_rotation(), text.get_rotation_mode(),
+               text._horizontalalignment, text._verticalalignment, text._get_multialignment(), text._linespacing,
+               text.get_figure(root=True).dpi, type(renderer))
+        found = _TEXT_LAYOUTS.get(key)
+        if found is None:
+            found = _TEXT_LAYOUTS[key] = original(text, renderer)
+        return found
+
+    Text._get_layout = layout
+    try:
+        yield
+    finally:
+        Text._get_layout = original
 
 
 def to_svg(fig) -> str:
