@@ -191,7 +191,7 @@ def shared_text_caches():
     mtext.TextToPath = lambda: shared  # what RendererBase.__init__ calls
     RendererSVG.get_text_width_height_descent = extent
     try:
-        with _ticks_once_per_pass(), _text_layouts_shared():
+        with _ticks_once_per_pass(), _text_layouts_shared(), _marker_copies_shallow():
             yield
     finally:
         mtext.TextToPath = original_class
@@ -241,6 +241,35 @@ def _ticks_once_per_pass():
     finally:
         Axis._update_ticks, Axis._get_ticklabel_bboxes = original_update, original_boxes
         memo.clear()
+
+
+@contextmanager
+def _marker_copies_shallow():
+    """A marker copied from another marker without a deep copy. Every new tick copies the first
+    tick's five artists (``Line2D.update_from``), and each copy of a Line2D's marker deep-copies the
+    marker's paths and transforms: 740,000 calls of ``copy.deepcopy`` for a report, a tenth of its
+    drawing. A marker's paths and transforms are never changed in place once made (``_recache``
+    makes new ones), except a user transform by ``scaled``/``rotated``: a marker with one is still
+    deep-copied. The copy's marker function is its own (a bound method of the original would set
+    the original's attributes when the copy is recached)."""
+    from matplotlib.markers import MarkerStyle
+
+    original = MarkerStyle._set_marker
+
+    def set_marker(marker_style, marker):
+        if isinstance(marker, MarkerStyle) and marker._user_transform is None:
+            marker_style.__dict__ = dict(marker.__dict__)
+            function = marker.__dict__.get("_marker_function")
+            if getattr(function, "__self__", None) is marker:
+                marker_style._marker_function = getattr(marker_style, function.__name__)
+            return
+        original(marker_style, marker)
+
+    MarkerStyle._set_marker = set_marker
+    try:
+        yield
+    finally:
+        MarkerStyle._set_marker = original
 
 
 #: text layouts (line metrics, box relative to the text's anchor) by everything they depend on
