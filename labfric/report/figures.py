@@ -191,7 +191,7 @@ def shared_text_caches():
     mtext.TextToPath = lambda: shared  # what RendererBase.__init__ calls
     RendererSVG.get_text_width_height_descent = extent
     try:
-        with _ticks_once_per_pass(), _text_layouts_shared(), _marker_copies_shallow():
+        with _ticks_once_per_pass(), _minor_ticks_in_view(), _text_layouts_shared(), _marker_copies_shallow():
             yield
     finally:
         mtext.TextToPath = original_class
@@ -241,6 +241,40 @@ def _ticks_once_per_pass():
     finally:
         Axis._update_ticks, Axis._get_ticklabel_bboxes = original_update, original_boxes
         memo.clear()
+
+
+@contextmanager
+def _minor_ticks_in_view():
+    """Only the minor ticks inside the view get Tick artists. A log axis' minor locator answers for
+    a decade below and two above the view (``LogLocator.tick_values``): 35 minor ticks per log
+    axis of the demo, half of them never drawn, and a Tick (five artists) is the costliest thing a
+    report makes. The ticks kept are the ones matplotlib draws, by its own test
+    (``_interval_contains_close`` on the transformed view); done only where the minor labels do not
+    depend on the other locations (a log formatter labels from the view interval, a null
+    formatter not at all), so every label is the same."""
+    from matplotlib import transforms
+    from matplotlib.axis import Axis
+    from matplotlib.ticker import LogFormatter, NullFormatter
+
+    original = Axis.get_minorticklocs
+
+    def minor_locs(axis):
+        locs = original(axis)
+        if len(locs) == 0 or not isinstance(axis.minor.formatter, (LogFormatter, NullFormatter)):
+            return locs
+        low, high = sorted(axis.get_view_interval())
+        transform = axis.get_transform()
+        interval = transform.transform([low, high])
+        with np.errstate(all="ignore"):
+            placed = transform.transform(np.asarray(locs, dtype=float))
+        keep = [i for i, t in enumerate(placed) if np.isfinite(t) and transforms._interval_contains_close(interval, t)]
+        return locs[keep] if len(keep) < len(locs) else locs
+
+    Axis.get_minorticklocs = minor_locs
+    try:
+        yield
+    finally:
+        Axis.get_minorticklocs = original
 
 
 @contextmanager
