@@ -191,7 +191,8 @@ def shared_text_caches():
     mtext.TextToPath = lambda: shared  # what RendererBase.__init__ calls
     RendererSVG.get_text_width_height_descent = extent
     try:
-        with _ticks_once_per_pass(), _minor_ticks_in_view(), _text_layouts_shared(), _marker_copies_shallow():
+        with _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
+                _marker_copies_shallow():
             yield
     finally:
         mtext.TextToPath = original_class
@@ -275,6 +276,72 @@ def _minor_ticks_in_view():
         yield
     finally:
         Axis.get_minorticklocs = original
+
+
+def _clone_artist(artist):
+    """A copy of a tick's line or label: its own callbacks, sticky edges, font and cached path; the
+    transforms, markers and clip paths shared (matplotlib replaces them, never changes them in place)."""
+    from matplotlib import cbook
+    from matplotlib.text import Text
+
+    clone = object.__new__(type(artist))
+    state = artist.__dict__.copy()
+    state["stale_callback"] = None
+    state["_callbacks"] = cbook.CallbackRegistry(signals=["pchanged"])
+    sticky = state.get("_sticky_edges")
+    if sticky is not None:
+        state["_sticky_edges"] = type(sticky)(list(sticky.x), list(sticky.y))
+    if isinstance(artist, Text):
+        state["_fontproperties"] = artist._fontproperties.copy()
+        state["_renderer"] = None
+    else:  # a Line2D: its data are replaced by the tick's position, its path made again from them
+        state["_transformed_path"] = None
+        state["_invalidx"] = state["_invalidy"] = True
+    clone.__dict__ = state
+    return clone
+
+
+#: the parts of a Tick, each an artist of its own
+_TICK_PARTS = ("tick1line", "tick2line", "gridline", "label1", "label2")
+
+
+@contextmanager
+def _ticks_cloned():
+    """A new tick as a copy of the axis' first tick. matplotlib makes each tick from its parameters
+    (five artists, each set up from rcParams and keywords: 1 ms) and then copies the first tick's
+    properties onto it (``Axis._copy_tick_props``), so every tick of an axis ends as the first one
+    at another position: that is made here directly, by copying the first tick's artists (a tenth of
+    the cost; ticks were a quarter of a report's drawing). The axis then moves the tick and sets its
+    label as for any tick."""
+    from matplotlib.axis import Axis
+
+    original_get, original_copy = Axis._get_tick, Axis._copy_tick_props
+
+    def get_tick(axis, major):
+        ticks = axis.__dict__.get("majorTicks" if major else "minorTicks")
+        if not ticks:  # the first tick of its kind (or a lazy list being made): made by matplotlib
+            return original_get(axis, major)
+        first = ticks[0]
+        tick = object.__new__(type(first))
+        state = first.__dict__.copy()
+        state["stale_callback"] = None
+        state["_callbacks"] = type(first._callbacks)(signals=["pchanged"])
+        for part in _TICK_PARTS:
+            state[part] = _clone_artist(getattr(first, part))
+        tick.__dict__ = state
+        tick._labfric_copy_of = first
+        return tick
+
+    def copy_tick_props(axis, src, dest):
+        if dest is not None and dest.__dict__.pop("_labfric_copy_of", None) is src:
+            return  # a copy of src already
+        original_copy(axis, src, dest)
+
+    Axis._get_tick, Axis._copy_tick_props = get_tick, copy_tick_props
+    try:
+        yield
+    finally:
+        Axis._get_tick, Axis._copy_tick_props = original_get, original_copy
 
 
 @contextmanager
