@@ -150,6 +150,74 @@ def test_shared_text_caches_change_no_byte():
     assert draw(True) == plain and draw(True) == plain  # the second time from the caches
 
 
+def _busy_figure():
+    """What the report's figures hold: two panels, log axes over three decades (minor ticks, most
+    of them unlabelled, several beyond the view) and over less than one (labelled minor ticks), a
+    linear axis with an offset, rotated tick labels, a legend, a colour bar, a twin axis."""
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(9.0, 3.8))
+    ax1, ax2 = fig.subplots(1, 2)
+    x = np.geomspace(2e-4, 3e-1, 40)
+    ax1.loglog(x, 1e6 * x ** 0.3, "o-", ms=2.5, label="G'")
+    ax1.loglog(x, 3e5 * x ** 0.5, "s--", ms=2.0, label="G''")
+    ax1.set_xlabel("frequency (Hz)")
+    ax1.set_ylabel("modulus (Pa)")
+    ax1.legend(fontsize=7.5, ncol=2)
+    ax1.tick_params(axis="x", labelrotation=30)
+    twin = ax1.twinx()
+    twin.plot(x, np.linspace(0.1, 0.4, x.size), color="k", lw=0.8)
+    twin.set_ylabel("tan δ")
+    image = ax2.imshow(np.arange(12.0).reshape(3, 4) + 1000.0, cmap="viridis")
+    fig.colorbar(image, ax=ax2, label="°C")
+    ax2.set_yscale("linear")
+    fig2_ax = fig.add_axes((0.62, 0.6, 0.1, 0.25))
+    fig2_ax.semilogy([1, 2, 3], [2.0, 3.0, 5.0])  # less than a decade: matplotlib labels minor ticks
+    return fig
+
+
+def test_report_drawing_shortcuts_change_no_byte():
+    """The report's shortcuts inside ``shared_text_caches`` (ticks located and measured once per
+    axis state, only the minor ticks in view made, new ticks copied from the first, text layouts
+    shared, markers copied shallow) against matplotlib drawing the same figure on its own: the same
+    measuring pass (``tight_layout``'s margins from an SVG renderer) and the same SVG, byte for byte."""
+    import io
+
+    import matplotlib
+    from matplotlib._tight_layout import get_subplotspec_list, get_tight_layout_figure
+    from matplotlib.backends.backend_svg import RendererSVG
+
+    from labfric.report.figures import shared_text_caches
+
+    def draw(shortcuts: bool) -> tuple[dict, str]:
+        fig = _busy_figure()
+        fig.set_dpi(72)
+        width, height = fig.get_size_inches() * 72
+        axes = [ax for ax in fig.axes if ax.get_subplotspec() is not None]
+        buf = io.StringIO()
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "t"}):
+            if shortcuts:
+                with shared_text_caches():
+                    adjust = get_tight_layout_figure(fig, axes, get_subplotspec_list(axes),
+                                                     RendererSVG(width, height, io.StringIO()), pad=1.08)
+                fig.subplots_adjust(**adjust)
+                with shared_text_caches():
+                    fig.savefig(buf, format="svg", metadata={"Date": None})
+            else:
+                adjust = get_tight_layout_figure(fig, axes, get_subplotspec_list(axes),
+                                                 RendererSVG(width, height, io.StringIO()), pad=1.08)
+                fig.subplots_adjust(**adjust)
+                fig.savefig(buf, format="svg", metadata={"Date": None})
+        return adjust, buf.getvalue()
+
+    plain_adjust, plain = draw(False)
+    adjust, svg = draw(True)
+    assert adjust == plain_adjust and svg == plain
+    assert draw(True)[1] == plain  # the second time from the shared text layouts
+    assert svg.count("<use ") > 60  # the ticks were drawn (minor ticks included)
+
+
 def test_sections_are_drawn_by_workers_in_their_order(monkeypatch):
     import sys
 
