@@ -192,7 +192,7 @@ def shared_text_caches():
     RendererSVG.get_text_width_height_descent = extent
     try:
         with _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
-                _marker_copies_shallow():
+                _marker_copies_shallow(), _bare_ticks_drawn_together():
             yield
     finally:
         mtext.TextToPath = original_class
@@ -342,6 +342,80 @@ def _ticks_cloned():
         yield
     finally:
         Axis._get_tick, Axis._copy_tick_props = original_get, original_copy
+
+
+def _bare(tick) -> bool:
+    """A tick that draws only its mark: no grid line, no second mark, no label text (a minor tick of
+    a log axis), as plain as matplotlib draws it (no id, filter, sketch or effects)."""
+    line = tick.tick1line
+    return (tick.get_visible() and tick.get_gid() is None and line.get_visible() and line.get_gid() is None
+            and not tick.gridline.get_visible() and not tick.tick2line.get_visible()
+            and not (tick.label1.get_visible() and tick.label1.get_text())
+            and not (tick.label2.get_visible() and tick.label2.get_text())
+            and line._sketch is None and not line._path_effects and line._agg_filter is None
+            and not line._rasterized and line.clipbox is None and line._clippath is None)
+
+
+def _same_mark(a, b) -> bool:
+    la, lb = a.tick1line, b.tick1line
+    return (la._transform is lb._transform and la.get_marker() == lb.get_marker()
+            and la.get_markersize() == lb.get_markersize() and la.get_markeredgewidth() == lb.get_markeredgewidth()
+            and la.get_markeredgecolor() == lb.get_markeredgecolor() and la.get_markerfacecolor() == lb.get_markerfacecolor()
+            and la.get_alpha() == lb.get_alpha() and la.get_zorder() == lb.get_zorder()
+            and la.get_fillstyle() == lb.get_fillstyle() and type(a) is type(b))
+
+
+@contextmanager
+def _bare_ticks_drawn_together():
+    """Ticks one after the other that draw only their mark (the minor ticks of a log axis, 2,187 of
+    the demo's 3,797) drawn as one line of marks, the way matplotlib draws a line's markers: one
+    ``draw_markers`` call instead of one per tick (each a Line2D draw: a third of a tick's cost).
+    The SVG holds the same marks in the same order with the same style; only the empty groups around
+    each tick, which ``compact_svg`` removes, are not written."""
+    from matplotlib.axis import Axis, Tick
+
+    original_axis_draw, original_tick_draw = Axis.draw, Tick.draw
+    runs: dict = {}  # id of a run's first tick -> the run; id of another tick of a run -> None
+
+    def axis_draw(axis, renderer, *args, **kwargs):
+        if not axis.get_visible():
+            return original_axis_draw(axis, renderer, *args, **kwargs)
+        ticks = axis._update_ticks()  # what the draw below gets (the same answer, from the memo)
+        run: list = []
+        for tick in ticks + [None]:
+            if tick is not None and _bare(tick) and (not run or _same_mark(run[0], tick)):
+                run.append(tick)
+                continue
+            if len(run) > 1:
+                runs[id(run[0])] = run
+                runs.update((id(t), None) for t in run[1:])
+            run = [tick] if tick is not None and _bare(tick) else []
+        try:
+            return original_axis_draw(axis, renderer, *args, **kwargs)
+        finally:
+            runs.clear()
+
+    def tick_draw(tick, renderer, *args, **kwargs):
+        if id(tick) not in runs:
+            return original_tick_draw(tick, renderer, *args, **kwargs)
+        run = runs[id(tick)]
+        tick.stale = False
+        if run is None:
+            return None  # drawn with its run's first tick
+        line = _clone_artist(run[0].tick1line)
+        line.set_data(np.concatenate([t.tick1line.get_xdata() for t in run]),
+                      np.concatenate([t.tick1line.get_ydata() for t in run]))
+        renderer.open_group(tick.__name__, gid=None)
+        line.draw(renderer)
+        renderer.close_group(tick.__name__)
+        return None
+
+    Axis.draw, Tick.draw = axis_draw, tick_draw
+    try:
+        yield
+    finally:
+        Axis.draw, Tick.draw = original_axis_draw, original_tick_draw
+        runs.clear()
 
 
 @contextmanager

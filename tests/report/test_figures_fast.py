@@ -128,7 +128,7 @@ def test_no_text_smaller_than_7_5_pt():
 
 def test_shared_text_caches_change_no_byte():
     """The same figure drawn by matplotlib alone (a new renderer, its own caches) and with the
-    report's shared mathtext and text-extent caches."""
+    report's shared mathtext and text-extent caches (and its drawing shortcuts): the same page SVG."""
     import io
 
     import matplotlib
@@ -146,8 +146,19 @@ def test_shared_text_caches_change_no_byte():
                 fig.savefig(buf, format="svg", metadata={"Date": None})
         return buf.getvalue()
 
-    plain = draw(False)
-    assert draw(True) == plain and draw(True) == plain  # the second time from the caches
+    plain = _page_svg(draw(False))
+    assert _page_svg(draw(True)) == plain and _page_svg(draw(True)) == plain  # the second time from the caches
+
+
+def _page_svg(svg: str) -> str:
+    """What the page holds of an SVG (``compact_svg``), with marks grouped under one styled ``<g>``
+    written back as marks each with that style: SVG 1.1 (5.6, 6.15) gives a ``<use>`` the style it
+    inherits from its group, so the two draw the same marks. The report draws the bare minor ticks
+    of an axis as one line of marks, which the page groups; matplotlib alone draws them one by one."""
+    from labfric.report.figures import compact_svg
+
+    return re.sub(r'<g class="([^"]+)">((?:<use [^>]*/>)+)</g>',
+                  lambda m: m.group(2).replace('"/>', f'" class="{m.group(1)}"/>'), compact_svg(svg))
 
 
 def _busy_figure():
@@ -180,8 +191,9 @@ def _busy_figure():
 def test_report_drawing_shortcuts_change_no_byte():
     """The report's shortcuts inside ``shared_text_caches`` (ticks located and measured once per
     axis state, only the minor ticks in view made, new ticks copied from the first, text layouts
-    shared, markers copied shallow) against matplotlib drawing the same figure on its own: the same
-    measuring pass (``tight_layout``'s margins from an SVG renderer) and the same SVG, byte for byte."""
+    shared, markers copied shallow, bare ticks drawn as one line of marks) against matplotlib drawing
+    the same figure on its own: the same measuring pass (``tight_layout``'s margins from an SVG
+    renderer) and the same page SVG (``_page_svg``)."""
     import io
 
     import matplotlib
@@ -213,9 +225,12 @@ def test_report_drawing_shortcuts_change_no_byte():
 
     plain_adjust, plain = draw(False)
     adjust, svg = draw(True)
-    assert adjust == plain_adjust and svg == plain
-    assert draw(True)[1] == plain  # the second time from the shared text layouts
+    assert adjust == plain_adjust and _page_svg(svg) == _page_svg(plain)
+    assert _page_svg(draw(True)[1]) == _page_svg(plain)  # the second time from the shared text layouts
     assert svg.count("<use ") > 60  # the ticks were drawn (minor ticks included)
+    # the bare minor ticks were drawn as runs of marks: fewer groups than matplotlib's one per tick
+    assert svg.count('<g id="ytick_') + svg.count('<g id="xtick_') < \
+        plain.count('<g id="ytick_') + plain.count('<g id="xtick_')
 
 
 def test_sections_are_drawn_by_workers_in_their_order(monkeypatch):
