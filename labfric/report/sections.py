@@ -105,12 +105,13 @@ def anchor_id(text: str) -> str:
 
 
 def fragment_key(*parts: Any) -> str:
-    from labfric.report import figures
+    from labfric.report import figures, shortcuts
     from labfric.run.keys import make_key
 
-    # the code that turns sections into HTML (this module, figures.py) is part of every key
+    # the code that turns sections into HTML (this module, figures.py, its drawing shortcuts) is
+    # part of every key
     return make_key("report-fragment", REPORT_FORMAT, __version__, code_hash(fragment_key),
-                    code_hash(figures.to_svg), *parts)
+                    code_hash(figures.to_svg), code_hash(shortcuts.drawing_shortcuts), *parts)
 
 
 def step_sections(reg, step: StepView) -> list[dict]:
