@@ -9,8 +9,11 @@ of its own. Each shortcut below is a context that replaces one matplotlib intern
 is the one matplotlib would give. ``tests/report/test_figures_fast.py`` draws a busy figure with and
 without them and compares the SVG the page holds.
 
-Measured on the demo's first report (71 sections, 102 figures, one process; ``time.process_time``
-and cProfile): 39.2 million Python calls before, 19.0 million after; 22.0 s CPU of drawing before.
+Measured on the demo's first report (71 sections, 102 figures; the report redrawn from a finished
+run with the fragment cache off): 39.2 million Python calls in one process before, 19.0 million
+after (cProfile); with the two drawing workers, old and new code run in turns on the same busy
+machine (load 9-10 on 2 cores), 27.1 -> 16.2 s CPU and 54.7 -> 32.7 s wall for report.html (0.60x).
+The SVG the page holds is the same, but for the runs of minor ticks grouped under one style.
 """
 
 from __future__ import annotations
