@@ -101,8 +101,10 @@ def run(quick: bool = False) -> list[Table]:
     import os
 
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    table.target(f"first run's report.html under {REPORT_WRITING_TARGET_S:g} s (wall time; meant for a quiet "
-                 "machine)", html_first < REPORT_WRITING_TARGET_S,
+    what = (f"the quick part of the demo ({first[5]} sections; the whole demo is judged without --quick)" if quick
+            else f"the whole demo ({first[5]} sections)")
+    table.target(f"first run's report.html under {REPORT_WRITING_TARGET_S:g} s, {what} (wall time; meant for a "
+                 "quiet machine)", html_first < REPORT_WRITING_TARGET_S,
                  f"{html_first:.1f} s wall at load average {load:.1f} on {os.cpu_count()} cores; "
                  f"{html_first_cpu:.1f} s CPU over this process and {workers} worker(s)")
     table.target("one change draws only the changed step's sections",
