@@ -189,12 +189,28 @@ def _bare(tick) -> bool:
 
 
 def _same_mark(a, b) -> bool:
+    """Whether two ticks' marks look alike (colours compared by their repr: one may be an array)."""
     la, lb = a.tick1line, b.tick1line
-    return (la._transform is lb._transform and la.get_marker() == lb.get_marker()
-            and la.get_markersize() == lb.get_markersize() and la.get_markeredgewidth() == lb.get_markeredgewidth()
-            and la.get_markeredgecolor() == lb.get_markeredgecolor() and la.get_markerfacecolor() == lb.get_markerfacecolor()
-            and la.get_alpha() == lb.get_alpha() and la.get_zorder() == lb.get_zorder()
-            and la.get_fillstyle() == lb.get_fillstyle() and type(a) is type(b))
+
+    def look(line) -> tuple:
+        return (line.get_marker(), line.get_markersize(), line.get_markeredgewidth(), repr(line.get_markeredgecolor()),
+                repr(line.get_markerfacecolor()), line.get_alpha(), line.get_zorder(), line.get_fillstyle())
+
+    return type(a) is type(b) and la._transform is lb._transform and look(la) == look(lb)
+
+
+def _find_runs(ticks: list, runs: dict) -> None:
+    """Runs of two or more bare ticks alike, one after the other: the first tick's id -> the run,
+    every other tick's id -> None."""
+    run: list = []
+    for tick in ticks + [None]:
+        if tick is not None and _bare(tick) and (not run or _same_mark(run[0], tick)):
+            run.append(tick)
+            continue
+        if len(run) > 1:
+            runs[id(run[0])] = run
+            runs.update((id(t), None) for t in run[1:])
+        run = [tick] if tick is not None and _bare(tick) else []
 
 
 @contextmanager
@@ -212,16 +228,10 @@ def _bare_ticks_drawn_together():
     def axis_draw(axis, renderer, *args, **kwargs):
         if not axis.get_visible():
             return original_axis_draw(axis, renderer, *args, **kwargs)
-        ticks = axis._update_ticks()  # what the draw below gets (the same answer, from the memo)
-        run: list = []
-        for tick in ticks + [None]:
-            if tick is not None and _bare(tick) and (not run or _same_mark(run[0], tick)):
-                run.append(tick)
-                continue
-            if len(run) > 1:
-                runs[id(run[0])] = run
-                runs.update((id(t), None) for t in run[1:])
-            run = [tick] if tick is not None and _bare(tick) else []
+        try:
+            _find_runs(axis._update_ticks(), runs)  # what the draw below gets (the same answer, from the memo)
+        except Exception:  # noqa: BLE001 (a tick this does not understand: every tick drawn alone)
+            runs.clear()
         try:
             return original_axis_draw(axis, renderer, *args, **kwargs)
         finally:
