@@ -191,7 +191,10 @@ def shared_text_caches():
     mtext.TextToPath = lambda: shared  # what RendererBase.__init__ calls
     RendererSVG.get_text_width_height_descent = extent
     try:
-        yield
+        from labfric.report.shortcuts import drawing_shortcuts
+
+        with drawing_shortcuts():
+            yield
     finally:
         mtext.TextToPath = original_class
         RendererSVG.get_text_width_height_descent = original_extent
