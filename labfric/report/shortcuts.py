@@ -23,9 +23,26 @@ from contextlib import contextmanager
 import numpy as np
 
 
+#: matplotlib releases whose internals the shortcuts were written and tested against; under any other
+#: the report draws with matplotlib alone (slower, the same picture) rather than risk a wrong one
+TESTED_MATPLOTLIB = ("3.11",)
+
+
+def shortcuts_apply(version: str | None = None) -> bool:
+    """True where the installed matplotlib is one the shortcuts were tested on."""
+    import matplotlib
+
+    version = matplotlib.__version__ if version is None else version
+    return ".".join(version.split(".")[:2]) in TESTED_MATPLOTLIB
+
+
 @contextmanager
 def drawing_shortcuts():
-    """Every shortcut of this module, for one measuring pass or one drawing of a figure."""
+    """Every shortcut of this module, for one measuring pass or one drawing of a figure (none under
+    a matplotlib release they were not tested on)."""
+    if not shortcuts_apply():
+        yield
+        return
     with _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
             _marker_copies_shallow(), _bare_ticks_drawn_together():
         yield

@@ -267,3 +267,11 @@ def test_table_headers_in_words_with_units(column, label):
     from labfric.report.sections import column_label
 
     assert column_label(column) == label
+
+
+def test_shortcuts_only_under_the_matplotlib_release_they_were_tested_on():
+    """They replace matplotlib internals: another release draws with matplotlib alone."""
+    from labfric.report.shortcuts import TESTED_MATPLOTLIB, shortcuts_apply
+
+    assert shortcuts_apply(TESTED_MATPLOTLIB[0] + ".0") and shortcuts_apply(TESTED_MATPLOTLIB[0] + ".7rc1")
+    assert not shortcuts_apply("3.10.1") and not shortcuts_apply("4.0.0")
