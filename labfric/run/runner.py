@@ -49,14 +49,15 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
         outcome.timing["steps_s"] = time.perf_counter() - t_steps
         outcome.timing["steps_cpu_s"] = time.process_time() - cpu_steps  # this process only (not the workers)
         outcome.results_json = results_json(scene, plan, outcome, keys)
-        from labfric.report.files import write_scene_outputs
+        from labfric.report.files import cpu_seconds, write_scene_outputs
 
-        t_report, cpu_report = time.perf_counter(), time.process_time()
+        t_report, cpu_report = time.perf_counter(), cpu_seconds()
         bar.step("")
         outcome.written = write_scene_outputs(out_dir, scene, outcome, reg, report=report, progress=bar.say)
         outcome.timing["report_s"] = time.perf_counter() - t_report
-        # CPU time too: on a shared machine the wall time says more about the neighbours
-        outcome.timing["report_cpu_s"] = time.process_time() - cpu_report
+        # CPU time too (with the drawing workers'): on a shared machine the wall time says more
+        # about the neighbours
+        outcome.timing["report_cpu_s"] = cpu_seconds() - cpu_report
     finally:
         bar.close()
         store.close()
