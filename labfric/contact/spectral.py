@@ -212,17 +212,28 @@ def _apply(symbol: np.ndarray, f: np.ndarray, n: int) -> np.ndarray:
 #: e = 0.65. The whole viscoelastic solve (0.1 m/s, 65536 points) went from 36 s to 3.3 s.
 PRECONDITIONER_EXPONENT = 0.65
 
+#: The exponent for a warm start (the previous outer iteration's pressure, or the coarser rung's):
+#: the contact set is then nearly right and the fuller inverse pays. Measured on the demo's
+#: granite sub-problems (issue 21; the whole viscoelastic solve from the 32768-point rung's
+#: pressure, tol 1e-5): inner iterations at 65536 points with e = 0.65 / 0.9 / 1.0 / 1.2:
+#: 878 / 524 / 550 / - at 0.1 m/s, 429 / 274 / 221 / 252 at 0.01 m/s, 308 / 164 / 162 / 164 at
+#: 1 mm/s; at 32768 points (0.1 m/s) 690 / 474 / 412 / 388 (1.1). mu the same to 1e-6.
+WARM_PRECONDITIONER_EXPONENT = 1.0
+
 
 def polonsky_keer(w_hat: np.ndarray, z: np.ndarray, mean_pressure: float,
                   p_start: np.ndarray | None = None, tol: float = 1e-10,
-                  max_iter: int | None = None) -> tuple[np.ndarray, int, float]:
+                  max_iter: int | None = None,
+                  exponent: float | None = None) -> tuple[np.ndarray, int, float]:
     """Minimise 1/2 p.W p - p.z over p >= 0 with mean(p) = mean_pressure (the elastic frictionless
     contact with compliance symbol ``w_hat`` (real, >= 0, rfft layout, w_hat[0] = 0) against the
     profile ``z``); Polonsky & Keer (1999), load-controlled form. Returns (p, iterations, last
-    relative change sum|p - p_old| / sum p)."""
+    relative change sum|p - p_old| / sum p). ``exponent``: of the preconditioner w^-e
+    (default ``PRECONDITIONER_EXPONENT``; ``WARM_PRECONDITIONER_EXPONENT`` from a near solution)."""
     n = z.size
+    e = PRECONDITIONER_EXPONENT if exponent is None else float(exponent)
     positive = w_hat > 0.0
-    symbol = np.where(positive, np.where(positive, w_hat, 1.0) ** -PRECONDITIONER_EXPONENT, 0.0)
+    symbol = np.where(positive, np.where(positive, w_hat, 1.0) ** -e, 0.0)
     return constrained_cg(lambda f: _apply(w_hat, f, n), z, float(mean_pressure) * n, start=p_start,
                           tol=tol, max_iter=max_iter or max(200, 40 * math.isqrt(n)),
                           precondition=lambda f: _apply(symbol, f, n))
@@ -339,7 +350,9 @@ def solve_steady_contact(profile, block: ViscoelasticBlock, pressure_Pa: float, 
         for outer in range(1, max_outer + 1):
             z_eff = z + _fft.irfft(correction * _fft.rfft(p), n=n)
             inner_tol = max(final_inner_tol, 0.1 * last_change)
-            p_new, its, _ = polonsky_keer(w, z_eff, p0, p_start=p, tol=inner_tol)
+            warm = p_start is not None or outer > 1
+            p_new, its, _ = polonsky_keer(w, z_eff, p0, p_start=p, tol=inner_tol,
+                                          exponent=WARM_PRECONDITIONER_EXPONENT if warm else None)
             inner += its
             step = p_new - p
             last_change = float(np.abs(step).sum() / (n * p0))
