@@ -220,6 +220,12 @@ PRECONDITIONER_EXPONENT = 0.65
 #: 1 mm/s; at 32768 points (0.1 m/s) 690 / 474 / 412 / 388 (1.1). mu the same to 1e-6.
 WARM_PRECONDITIONER_EXPONENT = 1.0
 
+#: CG iterations allowed to a loose (not the last) elastic sub-problem of the viscoelastic
+#: iteration: a sub-problem is only a step of the outer fixed point, and the CG's later
+#: iterations there polish a right-hand side the next step changes. The last sub-problem, on
+#: which the stopping bound rests, is solved to its tolerance without a cap.
+INNER_ITERATION_CAP = 20
+
 
 def polonsky_keer(w_hat: np.ndarray, z: np.ndarray, mean_pressure: float,
                   p_start: np.ndarray | None = None, tol: float = 1e-10,
@@ -351,7 +357,9 @@ def solve_steady_contact(profile, block: ViscoelasticBlock, pressure_Pa: float, 
             z_eff = z + _fft.irfft(correction * _fft.rfft(p), n=n)
             inner_tol = max(final_inner_tol, 0.1 * last_change)
             warm = p_start is not None or outer > 1
+            loose = inner_tol > final_inner_tol
             p_new, its, _ = polonsky_keer(w, z_eff, p0, p_start=p, tol=inner_tol,
+                                          max_iter=INNER_ITERATION_CAP if loose else None,
                                           exponent=WARM_PRECONDITIONER_EXPONENT if warm else None)
             inner += its
             step = p_new - p
