@@ -297,7 +297,7 @@ def _warnings(notes: list[str]) -> list[str]:
 
 
 def _solve_spectral(p: HysteresisProblem, block, speeds, notes: list[str], t0: float) -> HysteresisSolution:
-    from labfric.contact.spectral import solve_curve
+    from labfric.contact.spectral import on_grid, solve_curve
 
     pressure, tolerance, height = p.pressure_Pa, p.tolerance, block.height_m
     for t in p.terms:
@@ -344,13 +344,16 @@ def _solve_spectral(p: HysteresisProblem, block, speeds, notes: list[str], t0: f
     if max(area_err) > tolerance:
         notes.append(_warn(f"the contact-area fraction is less accurate than mu: estimated relative error "
                      f"{max(area_err):.2g} at {curves[0].resolution} points (raise resolution for more)"))
-    slopes_in_contact = [float(np.abs(g.sample(c.resolution)[2][c.states[i].pressure_Pa > 0]).max(initial=0.0))
+    # each speed at its own final resolution (the ladder stops a speed when its estimate is met)
+    slopes_in_contact = [float(np.abs(g.sample(c.states[i].x_m.size)[2][c.states[i].pressure_Pa > 0]).max(initial=0.0))
                          for g, c in zip(groups, curves) for i in range(n_speeds)]
     if max(slopes_in_contact) > 0.5:
         notes.append(_warn(f"slopes up to {max(slopes_in_contact):.2f} in the contact: beyond the small-slope "
                      "(small-strain) assumption of the linear method; the FE method would be more accurate"))
 
-    states = main.states
+    # the tables and profiles put the speeds side by side: a speed the ladder stopped earlier is
+    # shown on the finest grid (interpolated; its numbers are its own rung's)
+    states = [on_grid(s, groups[largest], main.resolution) for s in main.states]
     data = {
         "speeds_m_s": [float(v) for v in speeds],
         "mu_hys": mu,
@@ -362,6 +365,7 @@ def _solve_spectral(p: HysteresisProblem, block, speeds, notes: list[str], t0: f
         "method_reason": p.method_reason,
         "wall_time_s": 0.0,
         "resolution": main.resolution if len(curves) == 1 else [c.resolution for c in curves],
+        "resolution_per_speed": main.resolutions if len(curves) == 1 else [c.resolutions for c in curves],
         "error_estimate": max(err_per_speed),
         "error_estimate_per_speed": err_per_speed,
         "error_estimate_method": "max(|mu_N - mu_N/2|, |mu_N/2 - mu_N/4|) / |mu_N|, N surface points per period",

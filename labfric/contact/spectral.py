@@ -99,7 +99,7 @@ from labfric.models.viscoelastic import ShiftedModulus  # noqa: F401  (the serie
 __all__ = ["ViscoelasticBlock", "ShiftedModulus", "SteadyContact", "HysteresisCurve",
            "solve_steady_contact", "solve_curve", "mu_from_energy", "layer_factor",
            "polonsky_keer", "contact_fraction", "contact_runs", "error_estimates",
-           "dissipation_profile", "exponential_fit", "default_depths"]
+           "dissipation_profile", "exponential_fit", "default_depths", "on_grid"]
 
 
 # ---------------------------------------------------------------------------------------------
@@ -478,16 +478,30 @@ class HysteresisCurve:
     tolerance: float
     converged: bool
     wall_time_s: float
-    coarse: list[list[SteadyContact]] = field(default_factory=list)  # the N/2 and N/4 rungs
+    coarse: list[list[SteadyContact]] = field(default_factory=list)  # each speed's N/2 and N/4 rungs
 
     @property
     def mu(self) -> list[float]:
         return [s.mu for s in self.states]
 
+    @property
+    def resolutions(self) -> list[int]:
+        """Each speed's final resolution (a speed stops at the rung where its estimate is met)."""
+        return [int(s.x_m.size) for s in self.states]
+
 
 def _solve_one(args) -> SteadyContact:
     profile, block, pressure, speed, n, tol, p_start = args
     return solve_steady_contact(profile, block, pressure, speed, n, tol=tol, p_start=p_start)
+
+
+def _periodic_linear(values: np.ndarray, n: int) -> np.ndarray:
+    """Periodic samples ``values`` (m points from x = 0) linearly interpolated to n points."""
+    m = values.size
+    t = np.arange(n) * (m / n)
+    i = np.floor(t).astype(int)
+    w = t - i
+    return (1.0 - w) * values[i % m] + w * values[(i + 1) % m]
 
 
 def _refined(state: SteadyContact | None, n: int) -> np.ndarray | None:
@@ -496,26 +510,41 @@ def _refined(state: SteadyContact | None, n: int) -> np.ndarray | None:
     other than a factor."""
     if state is None or state.full_contact:
         return None
-    m = state.x_m.size
-    if n % m:
+    if n % state.x_m.size:
         return None
-    t = np.arange(n) * (m / n)
-    i = np.floor(t).astype(int)
-    w = t - i
-    p = np.asarray(state.pressure_Pa)
-    return np.maximum((1.0 - w) * p[i % m] + w * p[(i + 1) % m], 0.0)
+    return np.maximum(_periodic_linear(np.asarray(state.pressure_Pa), n), 0.0)
+
+
+def on_grid(state: SteadyContact, profile, n: int) -> SteadyContact:
+    """``state`` shown on a finer grid of ``n`` points (a multiple of its own): the profile sampled
+    there, pressure and rubber surface linearly interpolated; its numbers (mu, area, ...) are its
+    own. For tables and figures that put the speeds side by side when the ladder stopped some of
+    them earlier than others; nothing is solved."""
+    if state.x_m.size == n:
+        return state
+    from dataclasses import replace
+
+    x, z, _ = profile.sample(int(n))
+    return replace(state, x_m=x, z_m=z,
+                   pressure_Pa=np.maximum(_periodic_linear(np.asarray(state.pressure_Pa), n), 0.0),
+                   surface_m=_periodic_linear(np.asarray(state.surface_m), n))
 
 
 def _solve_speeds(profile, block, pressure, speeds, n, tol, workers=1, pool=None, previous=None):
     """Every speed on its own (no shared state), in ``pool`` (a concurrent.futures executor) or in
     a pool of ``workers`` processes made for the call, or one after the other. ``previous``: the
     states of the rung before (same speeds), whose pressures start this rung's iterations. In a
-    pool the slowest speeds go first: their contacts are the widest and take the most outer
-    iterations, so the pool's last job is a short one."""
+    pool the largest jobs go first, so that the pool's last job is a short one: by the previous
+    rung's inner iterations when there is one (the work of a rung follows the one before: on the
+    demo's granite the fastest speed, whose loss angle is largest, takes as much as the three
+    others together), else the slowest speeds first (their contacts are the widest)."""
     starts = [None] * len(speeds) if previous is None else [_refined(s, n) for s in previous]
     jobs = [(profile, block, pressure, v, n, tol, p) for v, p in zip(speeds, starts)]
     if len(jobs) > 1 and (pool is not None or (workers and workers > 1)):
-        order = sorted(range(len(jobs)), key=lambda i: abs(speeds[i]))
+        if previous is None:
+            order = sorted(range(len(jobs)), key=lambda i: abs(speeds[i]))
+        else:
+            order = sorted(range(len(jobs)), key=lambda i: -previous[i].inner_iterations)
         if pool is not None:
             done = list(pool.map(_solve_one, [jobs[i] for i in order]))
         else:
@@ -573,16 +602,23 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
 
     With ``resolution`` None the grid starts at ``default_start_resolution`` and doubles until
     every speed's ``error_estimates`` of mu (three rungs N/4, N/2, N) is <= ``tolerance`` or
-    ``max_resolution`` is reached (then ``converged`` is False). The contact-area fraction
-    converges more slowly (about 1/N: its edges jump from cell to cell; many small micro-contacts
-    need 1e5 points for 1 %); its estimate is returned, not used to stop. A given ``resolution`` N
-    is solved with N/4 and N/2 once, for the estimates. ``progress(message)``, when given, hears
-    of each rung as it starts."""
+    ``max_resolution`` is reached (then ``converged`` is False). Each speed stops at the first rung
+    where its own estimate meets the tolerance (the same test as for the whole curve, per speed:
+    on the demo's granite 1 mm/s is done at 32768 points while 0.1 m/s needs 65536), so the
+    states may differ in resolution (``resolutions``; ``resolution`` is the largest). The
+    contact-area fraction converges more slowly (about 1/N: its edges jump from cell to cell; many
+    small micro-contacts need 1e5 points for 1 %); its estimate is returned, not used to stop
+    (except at v = 0, see ``_governing``). A given ``resolution`` N is solved with N/4 and N/2
+    once, for the estimates. ``progress(message)``, when given, hears of each rung as it starts."""
     t0 = time.perf_counter()
     speeds = [float(v) for v in speeds]
     solver_tol = solver_tol if solver_tol is not None else max(1e-9, 1e-3 * tolerance)
     ladder: list[dict] = []
-    rungs: list[list[SteadyContact]] = []
+    # per speed: its states up the ladder (the last three give its estimates)
+    history: list[list[SteadyContact]] = [[] for _ in speeds]
+    estimate: list[float] = [math.inf] * len(speeds)
+    area: list[float] = [math.inf] * len(speeds)
+    active = list(range(len(speeds)))
 
     pool = None
     if workers and workers > 1 and len(speeds) > 1:
@@ -594,42 +630,46 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
         t = time.perf_counter()
         if progress is not None:
             last = ladder[-1]["max_error_estimate"] if ladder else None
-            progress(f"spectral rung {len(ladder) + 1}: {n} points per period, {len(speeds)} speed(s)"
+            progress(f"spectral rung {len(ladder) + 1}: {n} points per period, {len(active)} speed(s)"
                      + ("" if last is None else f" (estimate so far {last:.2g})"))
-        states = _solve_speeds(profile, block, pressure_Pa, speeds, n, solver_tol, pool=pool,
-                               previous=rungs[-1] if rungs else None)
-        estimate = area = None
-        if len(rungs) >= 2:
-            estimate = error_estimates(states, rungs[-1], rungs[-2], "mu")
-            area = error_estimates(states, rungs[-1], rungs[-2], "contact_fraction")
-        ladder.append({"resolution": n, "wall_time_s": time.perf_counter() - t,
-                       "max_error_estimate": None if estimate is None else max(estimate),
-                       "max_area_error_estimate": None if area is None else max(area)})
-        rungs.append(states)
-        return estimate, area
+        previous = [history[i][-1] for i in active] if history[active[0]] else None
+        states = _solve_speeds(profile, block, pressure_Pa, [speeds[i] for i in active], n, solver_tol,
+                               pool=pool, previous=previous)
+        for i, state in zip(active, states):
+            history[i].append(state)
+            if len(history[i]) >= 3:
+                fine, middle, coarse = ([h] for h in history[i][-1:-4:-1])
+                estimate[i] = error_estimates(fine, middle, coarse, "mu")[0]
+                area[i] = error_estimates(fine, middle, coarse, "contact_fraction")[0]
+        known = all(len(h) >= 3 for h in history)
+        ladder.append({"resolution": n, "wall_time_s": time.perf_counter() - t, "speeds": len(active),
+                       "max_error_estimate": max(estimate) if known else None,
+                       "max_area_error_estimate": max(area) if known else None})
 
     try:
         if resolution is not None:
             n = int(resolution)
-            for m in (max(4, n // 4), max(8, n // 2)):
+            for m in (max(4, n // 4), max(8, n // 2), n):
                 rung(m)
-            estimate, area = rung(n)
         else:
             n = default_start_resolution(profile)
             rung(n)
             rung(2 * n)
             n *= 4
             while True:
-                estimate, area = rung(n)
-                if max(_governing(speeds, estimate, area)) <= tolerance or 2 * n > max_resolution:
+                rung(n)
+                governing = _governing(speeds, estimate, area)
+                active = [i for i in active if governing[i] > tolerance]
+                if not active or 2 * n > max_resolution:
                     break
                 n *= 2
     finally:
         if pool is not None:
             pool.shutdown()
-    return HysteresisCurve(speeds, rungs[-1], n, estimate, area, ladder, tolerance,
+    states = [h[-1] for h in history]
+    return HysteresisCurve(speeds, states, n, estimate, area, ladder, tolerance,
                            max(_governing(speeds, estimate, area)) <= tolerance, time.perf_counter() - t0,
-                           coarse=[rungs[-2], rungs[-3]])
+                           coarse=[[h[-2] for h in history], [h[-3] for h in history]])
 
 
 def _governing(speeds, mu_estimate, area_estimate) -> list[float]:
