@@ -20,6 +20,12 @@ import numpy as np
 #: per iteration instead of two once the contact set has settled.
 EXACT_EVERY = 16
 
+#: A step that clips or pushes at most this many points carries A x with those columns of A
+#: added (``apply_columns``) instead of applying A afresh: a column is one pass over n numbers, an
+#: application of a spectral operator two FFTs (about 2 n log2 n); measured at 65536 points
+#: 0.045 ms a column against 3.5 ms an FFT pair. The spectral solver passes 2 log2 n.
+SPARSE_CORRECTION_POINTS = 16
+
 
 def _dot(a: np.ndarray, b: np.ndarray) -> float:
     """a . b without BLAS: numpy's dot of two vectors goes to a threaded BLAS ddot whose threads
@@ -32,7 +38,9 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
                    start: np.ndarray | None = None, tol: float = 1e-10, max_iter: int = 200,
                    gradient_floor: float = 0.0,
                    precondition: Callable[[np.ndarray], np.ndarray] | None = None,
-                   exact_every: int = EXACT_EVERY) -> tuple[np.ndarray, int, float]:
+                   exact_every: int = EXACT_EVERY,
+                   apply_columns: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
+                   sparse_points: int = 0) -> tuple[np.ndarray, int, float]:
     """Returns (x, iterations, last relative change sum|x - x_old| / total).
 
     The gap is A x - z - d >= 0, d the mean of A x - z over the contact. The iteration stops when
@@ -47,8 +55,15 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
     The contact set S is held as a 0/1 mask multiplied in, not as an index (a gather of every
     vector on S each step cost more than the FFTs of the spectral operator): vectors restricted to
     S are full-length with zeros outside. ``exact_every``: see ``EXACT_EVERY`` (1: A x afresh at
-    every step, the plain iteration)."""
+    every step, the plain iteration).
+
+    ``apply_columns(indices, values)``: A d for a d that is zero but at ``indices`` (the sum of
+    those columns of A; a circulant's are shifted copies of one kernel). With it A x is carried
+    through a step that clips or pushes a few points (at most ``sparse_points``, default
+    ``SPARSE_CORRECTION_POINTS``) as A x - step A t + A d, d the clip and push at those points,
+    instead of applied afresh."""
     n = z.size
+    sparse_points = sparse_points or SPARSE_CORRECTION_POINTS
     x = np.full(n, total / n) if start is None else np.maximum(np.array(start, dtype=float), 0.0)
     if not x.sum() > 0.0:
         x[:] = total / n
@@ -92,12 +107,27 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
         step = _dot(gS, t) / denominator
         np.copyto(x_old, x)
         x -= step * t
-        linear = not float(x.min()) < 0.0
+        clipped = np.flatnonzero(x < 0.0)
+        linear = clipped.size == 0
+        if apply_columns is not None and 0 < clipped.size <= sparse_points:
+            correction_at, correction = clipped, -x[clipped]   # what the clip adds
+        else:
+            correction_at = correction = None
         np.maximum(x, 0.0, out=x)
         overlap = (x == 0.0) & (g < 0.0)    # out of contact but below the substrate: push there
         if overlap.any():
             conjugate = linear = False
-            x[overlap] -= step * g[overlap]
+            pushed = np.flatnonzero(overlap)
+            x[pushed] -= step * g[pushed]
+            if correction is not None or (apply_columns is not None and clipped.size == 0):
+                at = pushed if correction_at is None else np.concatenate([correction_at, pushed])
+                if at.size <= sparse_points:
+                    # a point clipped and then pushed appears twice: both changes are added
+                    correction_at = at
+                    correction = np.concatenate([[] if correction is None else correction,
+                                                 -step * g[pushed]])
+                else:
+                    correction_at = correction = None
         else:
             conjugate = True
         scale = total / x.sum()
@@ -105,8 +135,10 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
         change = float(np.abs(x - x_old).sum() / total)
         if change < tol:
             break
-        if linear and carried + 1 < exact_every:
-            Ax -= step * r                  # A (x - step t), then the load's rescaling
+        if carried + 1 < exact_every and (linear or correction is not None):
+            Ax -= step * r                  # A (x - step t), the sparse clip and push, the rescaling
+            if correction is not None:
+                Ax += apply_columns(correction_at, correction)
             Ax *= scale
             carried += 1
         else:

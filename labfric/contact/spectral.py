@@ -240,9 +240,20 @@ def polonsky_keer(w_hat: np.ndarray, z: np.ndarray, mean_pressure: float,
     e = PRECONDITIONER_EXPONENT if exponent is None else float(exponent)
     positive = w_hat > 0.0
     symbol = np.where(positive, np.where(positive, w_hat, 1.0) ** -e, 0.0)
+    kernel = _fft.irfft(w_hat, n=n)       # the circulant's first column: the others are its shifts
+
+    def columns(at: np.ndarray, values: np.ndarray) -> np.ndarray:
+        out = np.zeros(n)
+        for j, v in zip(at.tolist(), values.tolist()):
+            out[j:] += v * kernel[:n - j]
+            if j:
+                out[:j] += v * kernel[n - j:]
+        return out
+
     return constrained_cg(lambda f: _apply(w_hat, f, n), z, float(mean_pressure) * n, start=p_start,
                           tol=tol, max_iter=max_iter or max(200, 40 * math.isqrt(n)),
-                          precondition=lambda f: _apply(symbol, f, n))
+                          precondition=lambda f: _apply(symbol, f, n), apply_columns=columns,
+                          sparse_points=2 * max(1, n.bit_length() - 1))
 
 
 # ---------------------------------------------------------------------------------------------
