@@ -18,12 +18,14 @@ Tables:
    error is against the Richardson limit of the band-limited sequence (second order).
 5. One constrained-CG iteration on the sample granite's elastic sub-problem, in FFT pairs of its
    size (what the iteration must do) at 16384 (quick) and 65536 points.
-6. (full suite only) The demo's granite curve without the runner: wall and CPU time, 2 workers.
+6. (full suite only) The demo's hysteresis_granite step through the runner (its scene, 2 workers):
+   step time, CPU, error estimate, against issue 21's before.
 """
 
 from __future__ import annotations
 
 import math
+import os
 import time
 
 import numpy as np
@@ -202,41 +204,73 @@ def cg_iteration_table(quick: bool = False) -> Table:
     return table
 
 
-def granite_curve_table(quick: bool = False) -> Table:
-    """The demo's hysteresis_granite step without the runner: the sample granite, H-CB40 at its
-    reference temperature, 0.26 MPa, 13 speeds, tolerance 0.01, 2 workers, with the dissipation
-    profiles; wall and CPU time (this process and its workers)."""
-    import resource
+#: issue 21, measured on main before the speed-ups of this table's note: the demo's step 8.7 s
+#: (quiet, 2 workers), serial CPU 17.4 s quiet (30.5 s loaded), error estimate 0.007249
+DEMO_GRANITE_BEFORE = {"step_s": 8.7, "cpu_s": 17.4, "estimate": 0.007249}
 
-    from labfric.contact.spectral import (ViscoelasticBlock, default_depths, dissipation_profile,
-                                          solve_curve)
-    from labfric.contact.substrates import read_profile_file
-    from labfric.models.viscoelastic import PronySeries
+
+def demo_granite_step_table(quick: bool = False) -> Table:
+    """The demo's ``hysteresis_granite`` step as the demo runs it: the sample scene with ``--only
+    hysteresis_granite`` from an empty store (its mastering and prony steps first, under a second),
+    the step in this process with its two workers. Step time (the runner's), CPU of this process and
+    its workers over the whole run, the error estimate, and the solver's work per rung. Run twice
+    with ``quick`` False (the better time counts: the machine is shared)."""
+    import resource
+    import tempfile
+    import warnings
+    from pathlib import Path
+
+    from labfric.registry import build_registry
+    from labfric.runner import run_scene
     from labfric.sample import sample_dir
 
-    profile = read_profile_file(sample_dir() / "profilometer_gwyddion.txt")
-    block = ViscoelasticBlock(PronySeries.from_table18("H-CB40"), poisson=0.5, height_m=10e-3)
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    wall, cpu = time.perf_counter(), time.process_time()
-    curve = solve_curve(profile, block, PRESSURE_PA, SPEEDS_M_S, tolerance=0.01, workers=2)
-    depths = default_depths(profile.period_m, 10e-3, 50)
-    for state in curve.states:
-        dissipation_profile(state, block, depths)
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    wall = time.perf_counter() - wall
-    cpu = time.process_time() - cpu + (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
-    table = Table("hysteresis spectral: the demo's granite curve (13 speeds, tolerance 0.01, 2 workers)",
-                  ["points", "wall_s", "cpu_s", "max_error_estimate"])
-    table.add(curve.resolution, wall, cpu, max(curve.error_estimate))
-    table.notes.append("issue 21 before: 19.2 s quiet (67 s loaded), estimate unchanged by the speed-ups "
-                       "(warm start rung to rung, slowest speeds first, no underflowing harmonics in the profile; "
-                       "the CG's contact set as a mask, BLAS-free dots, A x carried)")
-    table.target("under 4 s (quiet machine)", wall < 4.0, f"{wall:.1f} s wall, {cpu:.1f} s CPU")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reg = build_registry()
+    scene = Path(sample_dir()) / "scene.toml"
+    table = Table("hysteresis spectral: the demo's hysteresis_granite step (4 speeds, tolerance 0.01, 2 workers)",
+                  ["run", "step_s", "cpu_s", "points", "points_per_speed", "max_error_estimate"])
+    best = None
+    for run in range(1 if quick else 2):
+        with tempfile.TemporaryDirectory() as tmp:
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = time.process_time()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                outcome = run_scene(reg, scene, out=str(Path(tmp) / "out"), only=["hysteresis_granite"],
+                                    report=False, progress=False, jobs=1)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = time.process_time() - cpu + (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+        if "hysteresis_granite" not in outcome.results:
+            table.notes.append(f"run {run + 1}: the step failed ({', '.join(outcome.failed)})")
+            continue
+        data = outcome.results["hysteresis_granite"].data
+        step = float(outcome.seconds["hysteresis_granite"])
+        table.add(run + 1, step, cpu, data["resolution"], ", ".join(map(str, data.get("resolution_per_speed", []))),
+                  data["error_estimate"])
+        if best is None or step < best[0]:
+            best = (step, cpu, data["error_estimate"])
+    b = DEMO_GRANITE_BEFORE
+    table.notes.append(f"issue 21 before: step {b['step_s']} s quiet, serial CPU {b['cpu_s']} s quiet, estimate "
+                       f"{b['estimate']}; speed-ups: warm-started sub-problems preconditioned with w^-1, loose "
+                       "sub-problems capped at 20 CG iterations, each speed stops at its own rung, the largest "
+                       "jobs first, A x carried through sparse clips by kernel columns")
+    table.notes.append("a 4 s step on 2 workers allows at most 8 s of CPU (less: the last rung's fastest speed "
+                       "is one job, about half the rung)")
+    if best is None:
+        table.target("the demo's granite step under 4 s (quiet 2-core machine)", False, "the step failed")
+        return table
+    step, cpu, estimate = best
+    table.target("the demo's granite step under 4 s (quiet 2-core machine)", step < 4.0,
+                 f"{step:.1f} s, load average {os.getloadavg()[0]:.1f}")
+    table.target("CPU of the step under 8 s (2 workers x 4 s)", cpu < 8.0, f"{cpu:.1f} s")
+    table.target(f"error estimate unchanged or better (<= {b['estimate']})", estimate <= b["estimate"],
+                 f"{estimate:.6f}")
     return table
 
 
 def run(quick: bool = False) -> list[Table]:
     tables = [ladder_table(quick), full_contact_table(quick), iteration_table(quick), granite_table(quick),
               cg_iteration_table(quick)]
-    # the full granite curve is a minute of CPU on a busy machine: the full suite only
-    return tables + ([] if quick else [granite_curve_table(quick)])
+    # the demo's granite step is 10-20 s of CPU: the full suite only
+    return tables + ([] if quick else [demo_granite_step_table(quick)])
