@@ -72,7 +72,14 @@ elastic sub-problems are solved inexactly, to a tenth of the last outer change, 
 tightly (the bound assumes exact sub-problems; the result reports the complementarity residual,
 max |gap| on the contact and the largest penetration, as an independent check). Cost per inner
 iteration: four real FFTs of N points (N log N; the operator and the preconditioner, see
-``PRECONDITIONER_EXPONENT``); about 5-30 inner iterations per outer one.
+``PRECONDITIONER_EXPONENT``; the preconditioner's in single precision, ``_apply_single``), and
+A x carried from step to step (``labfric.contact.cg``); about 5-30 inner iterations per outer
+one, a loose sub-problem at most ``INNER_ITERATION_CAP``.
+
+Cost on the demo's granite (issue 21; 4 speeds, 65536 points at the top rung): serial CPU of the
+curve 17.9 -> 9.0 s measured side by side on the same loaded machine, estimate 0.007249 ->
+0.007241 (warm preconditioner, the cap, per-speed stop, sparse carry, single-precision
+preconditioner; ``labfric bench fe`` has the step through the runner).
 
 Outputs per speed: mu (pressure on the slopes) and, as a cross-check, mu from the dissipated
 power, D_diss / (p0 v) = sum_n 2 k_n (-Im C_n) |p_n|^2 / p0 (the loss of each harmonic; equal to
