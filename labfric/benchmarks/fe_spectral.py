@@ -254,7 +254,7 @@ def demo_granite_step_table(quick: bool = False) -> Table:
     table.notes.append(f"issue 21 before: step {b['step_s']} s quiet, serial CPU {b['cpu_s']} s quiet, estimate "
                        f"{b['estimate']}; speed-ups: warm-started sub-problems preconditioned with w^-1, loose "
                        "sub-problems capped at 20 CG iterations, each speed stops at its own rung, the largest "
-                       "jobs first, A x carried through sparse clips by kernel columns")
+                       "jobs first, A x carried through sparse clips by kernel columns, the preconditioner in single precision")
     table.notes.append("a 4 s step on 2 workers allows at most 8 s of CPU (less: the last rung's fastest speed "
                        "is one job, about half the rung)")
     if best is None:
