@@ -342,8 +342,10 @@ def _solve_spectral(p: HysteresisProblem, block, speeds, notes: list[str], t0: f
                      f"(the narrowest: {narrowest}): the contact is not resolved and mu, contact area and "
                      "pressure are unreliable (raise resolution, or check the material)"))
     if max(area_err) > tolerance:
+        worst = int(np.argmax(area_err))  # a speed the ladder stopped early may hold the largest
         notes.append(_warn(f"the contact-area fraction is less accurate than mu: estimated relative error "
-                     f"{max(area_err):.2g} at {curves[0].resolution} points (raise resolution for more)"))
+                     f"{max(area_err):.2g} at {speeds[worst]:g} m/s, {curves[0].states[worst].x_m.size} points "
+                     "(raise resolution for more)"))
     # each speed at its own final resolution (the ladder stops a speed when its estimate is met)
     slopes_in_contact = [float(np.abs(g.sample(c.states[i].x_m.size)[2][c.states[i].pressure_Pa > 0]).max(initial=0.0))
                          for g, c in zip(groups, curves) for i in range(n_speeds)]
