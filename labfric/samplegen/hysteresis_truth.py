@@ -65,7 +65,9 @@ successive periods agree to ``PERIOD_TOL`` and the reset moves the state by less
 Convergence check: each speed is solved on two grids, N and N/2; the result is the finer one and
 the relative difference |mu_N - mu_N/2| / mu_N is reported as its error estimate (the scheme is
 first to second order in dx, so the estimate is conservative once in the asymptotic range).
-``resolution_check`` returns both. The numbers that ``tribometer.py`` stores and the resolution
+``resolution_check`` returns both. Granite: :func:`granite` builds the profile, but the stored
+granite truth is not from this module (see tribometer.py): its contacts need ~65536 points per
+102.4 mm period, and the march needs one contact solve per grid cell of travel. The numbers that ``tribometer.py`` stores and the resolution
 they were computed at are listed there; ``tests/samplegen/test_hysteresis_truth.py`` recomputes
 them (slow test) and checks this method against Hunter's closed form for an SLS (fast test).
 """

@@ -357,12 +357,30 @@ def write(out: Path, rng: np.random.Generator) -> list[Path]:
 #     mu(v) = mu_hys(v) * h_c + alpha_c(v) * mu_adh(v),  mu_adh = tau_s(v) A_c(v) / sigma0,
 #     tau_s(v) = TAU_S0_PA (1 + MODULUS_STEP / (1 + V_C_M_S / v)^N_EXPONENT)       (Eqs. 40, 110)
 #
-# * mu_hys(v) and A_c/A0 (v): what labfric's hysteresis steps of sample_data/scene.toml compute
-#   (``hysteresis`` for the multi-indenter, ``hysteresis_granite`` for the granite profile) at the
-#   scene's speeds, ``HYSTERESIS_TRUTH``, linear in log10 v in between. They were read from
-#   ``labfric run sample_data/scene.toml --only hysteresis hysteresis_granite --json`` (labfric
-#   0.x, hysteresis v3, spectral method); the test suite checks that the scene still computes
-#   them (tests/plugins/test_friction_prediction.py), so the comparison tests the whole chain;
+# * mu_hys(v) and A_c/A0 (v): ``HYSTERESIS_TRUTH``, at the four speeds 0.1-100 mm/s, linear in
+#   log10 v in between:
+#   - multi-indenter: computed by ``labfric.samplegen.hysteresis_truth`` (the transient from rest
+#     marched in time with one internal variable per Prony term and the exact exponential update,
+#     its own Polonsky-Keer elastic contact per time step and its own geometry, run until periodic;
+#     it shares no code with labfric/contact/) for the thesis' H-CB40 (Table 18 Prony series with
+#     G0 = 2 C10 / g_inf and Table 10's C10, at 20 degC: the material samplegen/ares.py writes the
+#     DMA data from), incompressible, a 10 mm block bonded to a rigid back (the hysteresis step's
+#     default), 0.26 MPa, on the multi-indenter of thesis 4.3.2, 1024 points per 2 mm period:
+#     ``hysteresis_truth.resolution_check("multi_indenter", SPEEDS_M_S, 1024)``. Its error
+#     estimate (1024 against 512 points): mu 0.30, 0.17, 0.16, 0.17 %; A_c/A0 1.7, 0.9, 1.0, 0.0 %
+#     (the contact fraction counts grid points, 1/1024 = 1 % of it). Sliding H-CB40 over the same
+#     substrate, labfric's spectral solver on the fitted Prony series of sample_data agrees to
+#     0.13 % in mu (0.028808, 0.033652, 0.049422, 0.088851) - now a test of the solver and of the
+#     chain DMA export -> master curve -> Prony fit -> hysteresis, not a copy of its output.
+#     tests/samplegen/test_hysteresis_truth.py recomputes these numbers (slow) and checks the
+#     reference against Hunter's closed form for an SLS (fast);
+#   - granite: NOT independent yet. Still what labfric's ``hysteresis_granite`` step of
+#     sample_data/scene.toml computes (spectral method, read from ``labfric run sample_data/scene.toml
+#     --only hysteresis_granite --json``), because the reference cannot reach the granite's
+#     resolution in reasonable time: labfric's own ladder needs 65536 points per 102.4 mm period
+#     (its estimate 0.32 at 4096 points, 0.037 at 65536), and the march costs one contact solve per
+#     grid cell of travel, i.e. 65536 contact solves of 65536 points per period and ~10 periods per
+#     speed. The granite comparison still compares the solver with itself (issue truth5);
 # * MODULUS_STEP = 1 / g_inf of the scene's Prony series (the ``prony`` step);
 # * alpha_c: 1 dry; 0 in water + soap and in soap (the thesis treats both as pure hysteresis,
 #   section 4.7: "near zero"); in water ``ALPHA_WATER_TRUTH``, written from the thesis' reported
@@ -394,14 +412,21 @@ def write(out: Path, rng: np.random.Generator) -> list[Path]:
 PREDICTION_SUBSTRATES = ("multi_indenter", "granite")
 PREDICTION_CONDITIONS = ("dry", "water", "water+soap", "soap")
 HYSTERESIS_TRUTH = {
+    # labfric.samplegen.hysteresis_truth.resolution_check("multi_indenter", SPEEDS_M_S, 1024)
     "multi_indenter": {"speeds_m_s": (1e-4, 1e-3, 1e-2, 1e-1),
-                       "mu_hys": (0.028808140424122056, 0.03365215287086584, 0.04942217882541821, 0.08885086524737378),
-                       "contact_area_fraction": (0.11340027036279601, 0.10806656535657914, 0.10117689094063638,
-                                                 0.08772032299115096)},
+                       "mu_hys": (0.028844581363179567, 0.03365094918260679, 0.04936309553170194,
+                                  0.08882609224086511),
+                       "contact_area_fraction": (0.11328125, 0.1083984375, 0.1005859375, 0.087890625),
+                       "method": "labfric.samplegen.hysteresis_truth (time march, independent of labfric.contact)",
+                       "points": 1024,
+                       "mu_error_estimate": (0.0029826, 0.0017208, 0.0015835, 0.0016936),
+                       "area_error_estimate": (0.017241, 0.0090090, 0.0097087, 0.0)},
+    # labfric's own spectral solver (hysteresis_granite of sample_data/scene.toml): NOT independent
     "granite": {"speeds_m_s": (1e-4, 1e-3, 1e-2, 1e-1),
                 "mu_hys": (0.026684621903145224, 0.03236056529448959, 0.05519403303744858, 0.11329045264868036),
                 "contact_area_fraction": (0.17273027936433236, 0.15513788451692043, 0.1316429186078628,
-                                          0.09383394876773572)},
+                                          0.09383394876773572),
+                "method": "labfric spectral solver (hysteresis_granite step): not independent"},
 }
 PRONY_G_INF = 0.010580836625933975
 MODULUS_STEP = 1.0 / PRONY_G_INF
