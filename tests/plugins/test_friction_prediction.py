@@ -1,6 +1,7 @@
 """friction_prediction on the sample data: a scene with the multi-indenter runs of the four
 conditions, whose predicted friction must match the generator's documented truth
-(``labfric.samplegen.tribometer``) within the solver's error plus the adhesion fit's interval;
+(``labfric.samplegen.tribometer``, its hysteresis from the independent reference
+``labfric.samplegen.hysteresis_truth``) within the prediction's interval;
 conditions in scenes, reuse of stored results, and bad input."""
 
 from __future__ import annotations
@@ -84,13 +85,22 @@ def scene_run(tmp_path_factory, registry):
     return base, _run(registry, base / "scene.toml", base / "out")
 
 
-def test_the_scene_still_computes_the_generators_hysteresis(scene_run):
+def test_the_scenes_hysteresis_matches_the_independent_reference(scene_run):
+    """The scene's spectral hysteresis (on the Prony series fitted to the DMA export) against the
+    generator's truth, which is now the independent time-march reference on the thesis' Table 18
+    series (``samplegen.hysteresis_truth``): within the solver's and the reference's error
+    estimates plus 0.5 % for the Prony fit to noisy DMA data (measured: 0.13 % at most in mu)."""
     _, res = scene_run
     h = res["results"]["hysteresis"]
     t = truth.HYSTERESIS_TRUTH["multi_indenter"]
+    assert t["method"].startswith("labfric.samplegen.hysteresis_truth")
     assert h["speeds_m_s"] == list(t["speeds_m_s"])
-    for got, want, err in zip(h["mu_hys"], t["mu_hys"], h["error_estimate_per_speed"]):
-        assert got == pytest.approx(want, rel=max(err, 1e-9))
+    for got, want, err, ref_err in zip(h["mu_hys"], t["mu_hys"], h["error_estimate_per_speed"], t["mu_error_estimate"]):
+        assert got == pytest.approx(want, rel=err + ref_err + 0.005)
+    # the contact fraction: the solver's estimate for it, the reference's (it counts grid points)
+    for got, want, ref_err in zip(h["contact_area_fraction"], t["contact_area_fraction"], t["area_error_estimate"]):
+        assert got == pytest.approx(want, rel=h["contact_area_error_estimate"] + ref_err + 1 / t["points"] / want)
+    # the adhesion truth's modulus step is still the scene's fitted g_inf (see tribometer.py)
     assert res["results"]["prony"]["g_inf"] == pytest.approx(truth.PRONY_G_INF, rel=1e-6)
 
 
