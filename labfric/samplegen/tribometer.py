@@ -381,7 +381,9 @@ def write(out: Path, rng: np.random.Generator) -> list[Path]:
 #     (its estimate 0.32 at 4096 points, 0.037 at 65536), and the march costs one contact solve per
 #     grid cell of travel, i.e. 65536 contact solves of 65536 points per period and ~10 periods per
 #     speed. The granite comparison still compares the solver with itself (issue truth5);
-# * MODULUS_STEP = 1 / g_inf of the scene's Prony series (the ``prony`` step);
+# * MODULUS_STEP = 1 / g_inf of the thesis' Table 18 series of H-CB40 (THESIS_G_INF = 1 - sum g_i,
+#   the glassy-to-rubbery step G0 / G_inf). PRONY_G_INF is what the scene's ``prony`` step fits to
+#   the DMA export (1.8 % higher): an input for model-side tests and benchmarks, not part of the truth;
 # * alpha_c: 1 dry; 0 in water + soap and in soap (the thesis treats both as pure hysteresis,
 #   section 4.7: "near zero"); in water ``ALPHA_WATER_TRUTH``, written from the thesis' reported
 #   behaviour (section 4.5.2, Figs. 178 and 180), independent of labfric's wet model: on the
@@ -428,8 +430,9 @@ HYSTERESIS_TRUTH = {
                                           0.09383394876773572),
                 "method": "labfric spectral solver (hysteresis_granite step): not independent"},
 }
-PRONY_G_INF = 0.010580836625933975
-MODULUS_STEP = 1.0 / PRONY_G_INF
+THESIS_G_INF = 0.0103911909  # 1 - sum of Table 18's g_i (H-CB40)
+PRONY_G_INF = 0.010580836625933975  # the scene's prony step (labfric's fit): not used by the truth
+MODULUS_STEP = 1.0 / THESIS_G_INF
 TAU_S0_PA = 0.035e6
 V_C_M_S = 1e-3
 N_EXPONENT = 0.5

@@ -100,7 +100,9 @@ def test_the_scenes_hysteresis_matches_the_independent_reference(scene_run):
     # the contact fraction: the solver's estimate for it, the reference's (it counts grid points)
     for got, want, ref_err in zip(h["contact_area_fraction"], t["contact_area_fraction"], t["area_error_estimate"]):
         assert got == pytest.approx(want, rel=h["contact_area_error_estimate"] + ref_err + 1 / t["points"] / want)
-    # the adhesion truth's modulus step is still the scene's fitted g_inf (see tribometer.py)
+    # the adhesion truth's modulus step is the thesis' 1/g_inf; the scene fits g_inf from the DMA
+    # export (the model's step): within 3 % of Table 18's, and PRONY_G_INF records that fit
+    assert res["results"]["prony"]["g_inf"] == pytest.approx(truth.THESIS_G_INF, rel=0.03)
     assert res["results"]["prony"]["g_inf"] == pytest.approx(truth.PRONY_G_INF, rel=1e-6)
 
 
