@@ -14,18 +14,18 @@ from labfric.samplegen import hysteresis_truth as ref
 
 
 def test_march_matches_hunters_closed_form_for_a_standard_linear_solid():
-    """Rigid cylinders (R = 1 mm) 40 relaxed Hertz half-widths a0 apart sliding at v tau / a0 = 0.5
+    """Rigid cylinders (R = 1 mm) 80 relaxed Hertz half-widths a0 apart sliding at v tau / a0 = 0.5
     over an SLS half-space (G_inf = 1 MPa, G_1 = 2 MPa, tau = 1 s): the march from rest gives Hunter's
-    (1961) steady mu. The periodic neighbours lower mu (measured: -5.9 % at 10 a0, -1.4 % at 20 a0,
-    -0.43 % at 40 a0, the same on 256 and 512 points, i.e. the grid's share is far smaller); 1 %
-    allowed at 40 a0 on 512 points (13 per a0)."""
+    (1961) steady mu. The periodic neighbours lower mu (measured on 512 points per 20 a0: -1.4 %;
+    per 40 a0: -0.43 %, on 256 points -0.58 %); here 80 a0 on 512 points (6.4 per a0): -0.37 %,
+    1 % allowed."""
     from labfric.contact.analytic import StandardLinearSolid, hunter_solution
 
     g_inf, g_1, tau = 1.0e6, 2.0e6, 1.0
     sls = StandardLinearSolid.from_shear(g_inf, g_1, tau)
     radius, a0 = 1e-3, 50e-6
     load = a0 ** 2 * math.pi * sls.E_relaxed_Pa / (4 * radius)
-    period, n = 40 * a0, 512
+    period, n = 80 * a0, 512
     x = np.arange(n) * (period / n)
     s = np.mod(x + period / 2, period) - period / 2
     material = {"G0_Pa": g_inf + g_1, "g": np.array([g_1 / (g_inf + g_1)]), "tau_s": np.array([tau]),
