@@ -63,13 +63,16 @@ history: r(T) = E r(0) + F gives r* = F / (1 - E)), and the march goes on until 
 successive periods agree to ``PERIOD_TOL`` and the reset moves the state by less than that.
 
 Convergence check: each speed is solved on two grids, N and N/2; the result is the finer one and
-the relative difference |mu_N - mu_N/2| / mu_N is reported as its error estimate (the scheme is
-first to second order in dx, so the estimate is conservative once in the asymptotic range).
-``resolution_check`` returns both. Granite: :func:`granite` builds the profile, but the stored
-granite truth is not from this module (see tribometer.py): its contacts need ~65536 points per
-102.4 mm period, and the march needs one contact solve per grid cell of travel. The numbers that ``tribometer.py`` stores and the resolution
-they were computed at are listed there; ``tests/samplegen/test_hysteresis_truth.py`` recomputes
-them (slow test) and checks this method against Hunter's closed form for an SLS (fast test).
+the relative difference |mu_N - mu_N/2| / mu_N is reported as its error estimate (it is the coarse
+grid's error, so it overstates the fine grid's while the error falls with N). On the
+multi-indenter, 1024 against 512 points: 0.16-0.30 % in mu, 0-1.7 % in the contact fraction (which
+counts grid points: 1/1024 is 1 % of it); 9-11 periods to periodicity. ``resolution_check``
+returns both. Granite: :func:`granite` builds the profile, but the stored granite truth is not
+from this module (see tribometer.py): labfric's own spectral ladder needs ~65536 points per
+102.4 mm period there, and this march needs one contact solve per grid cell of travel.
+The numbers that ``tribometer.py`` stores and the resolution they were computed at are listed
+there; ``tests/samplegen/test_hysteresis_truth.py`` recomputes them (slow test) and checks this
+method against Hunter's closed form for an SLS (fast test).
 """
 
 from __future__ import annotations
@@ -220,7 +223,8 @@ def march(z: np.ndarray, slope: np.ndarray, period: float, material: dict, speed
     and the last reset's relative move of the state."""
     n = z.size
     c = unit_compliance(n, period, height)
-    G0, g, tau, g_inf = material["G0_Pa"], np.asarray(material["g"]), np.asarray(material["tau_s"]), material["g_inf"]
+    G0, g_inf = material["G0_Pa"], material["g_inf"]
+    g, tau = np.asarray(material["g"], float), np.asarray(material["tau_s"], float)
     M_inf, M = 4.0 * G0 * g_inf, 4.0 * G0 * g
     dt = period / n / speed
     one_minus_e = -np.expm1(-dt / tau)
