@@ -380,7 +380,11 @@ def write(out: Path, rng: np.random.Generator) -> list[Path]:
 #     resolution in reasonable time: labfric's own ladder needs 65536 points per 102.4 mm period
 #     (its estimate 0.32 at 4096 points, 0.037 at 65536), and the march costs one contact solve per
 #     grid cell of travel, i.e. 65536 contact solves of 65536 points per period and ~10 periods per
-#     speed. The granite comparison still compares the solver with itself (issue truth5);
+#     speed. Measured at 10 mm/s on the profile's own 4096 points (29 min for 5 periods): the march
+#     gives mu 0.0324, A_c/A0 0.157; the spectral solver (Table 18) 0.0472, 0.156 at 4096 points and
+#     0.0552, 0.132 at 65536: unresolved in both at 4096 (the march's step dx/v puts the grid-scale
+#     harmonics at omega dt = pi, where its linear-in-time history is poor; the granite's loss sits
+#     at those scales). The granite comparison still compares the solver with itself (issue truth5);
 # * MODULUS_STEP = 1 / g_inf of the thesis' Table 18 series of H-CB40 (THESIS_G_INF = 1 - sum g_i,
 #   the glassy-to-rubbery step G0 / G_inf). PRONY_G_INF is what the scene's ``prony`` step fits to
 #   the DMA export (1.8 % higher): an input for model-side tests and benchmarks, not part of the truth;
