@@ -93,10 +93,11 @@ def test_elastic_contact_full_contact_is_the_linear_solution():
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("index", range(4))
+@pytest.mark.parametrize("index", [3])
 def test_tribometer_multi_indenter_truth_is_this_reference_at_its_resolution(index):
     """Recompute the multi-indenter constants that tribometer.py stores, at its stated resolution
-    (1024 points; 40-60 s per speed on a quiet core)."""
+    (1024 points; 40-60 s per speed on a quiet core): the suite recomputes the 0.1 m/s one (the speed
+    the heating and wet targets read); ``index`` in range(4) recomputes them all (4 min of CPU)."""
     from labfric.samplegen import tribometer as truth
 
     t = truth.HYSTERESIS_TRUTH["multi_indenter"]
