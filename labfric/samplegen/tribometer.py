@@ -499,8 +499,14 @@ def mu_condition_truth(substrate: str, condition: str, v, thermal: bool = True):
 # Truth (what the dry files follow; written from the equations below, not from labfric's output).
 # The heating acts at every speed; it changes the dry friction by about 1 % at 0.1 mm/s and 2-9 %
 # from 0.3 mm/s up (the steep tau_s(v) below v_c turns even 1-2 K into several per cent).
-# All frictional work P = mu sigma0 v (W/m^2) becomes heat in the rubber (Persson, J. Phys.:
-# Condens. Matter 18 (2006) 7789). Rubber: K = THERMAL_K, k = K / (rho c) (thesis Table 17).
+# All frictional work P = mu sigma0 v (W/m^2) becomes heat at the contacts (Persson, J. Phys.:
+# Condens. Matter 18 (2006) 7789) and leaves by two paths that meet at the contact temperature (two
+# thermal resistances in parallel, per nominal area): the rubber path, the flash constriction
+# R_flash (below, per W/m^2) in series with the block's background R_rubber; the substrate path,
+# R_sub = 1/h + the substrate sliding under the block (below) + the substrate's static constriction
+# into the same contacts (the flash series at v = 0 with the substrate's K and k: the contacts do
+# not move over it). The rubber takes the share R_sub / (R_flash + R_rubber + R_sub) of P; the
+# flash and the background are that share's. Rubber: K = THERMAL_K, k = K / (rho c) (thesis Table 17).
 # * flash temperature: the contacts are bands of half-width l = (A_c/A0) p / 2, one per period p =
 #   THERMAL_CONTACT_PERIOD_M (2 mm on the multi-indenter; 0.2 mm on granite - its micro scale, an
 #   assumption), carrying q = P / (A_c/A0), in the rubber sliding past at v. The quasi-steady
@@ -551,13 +557,15 @@ def _jaeger_band_mean(q: float, l: float, v: float, K: float, k: float) -> float
     return q / (2.0 * l * np.pi * K) * (2.0 * k / v) ** 2 * integral
 
 
-def _periodic_flash(P: float, area: float, p: float, v: float) -> float:
-    """2 P / K sum_n sinc(k_n l)^2 Re(1/m_n) over 60/area harmonics (the tail is below 0.3 %)."""
+def _periodic_flash(P: float, area: float, p: float, v: float, K: float = THERMAL_K,
+                    k_d: float = THERMAL_DIFFUSIVITY) -> float:
+    """2 P / K sum_n sinc(k_n l)^2 Re(1/m_n) over 60/area harmonics (the tail is below 0.3 %), in a
+    half-space of conductivity K and diffusivity k_d (the rubber's unless given) sliding at v."""
     n = np.arange(1, int(60 / area) + 1)
     k = 2.0 * np.pi * n / p
-    m = np.sqrt(k * k + 1j * k * v / THERMAL_DIFFUSIVITY)
+    m = np.sqrt(k * k + 1j * k * v / k_d)
     sinc = np.sin(k * area * p / 2.0) / (k * area * p / 2.0)
-    return float(2.0 * P / THERMAL_K * np.sum(sinc ** 2 * (1.0 / m).real))
+    return float(2.0 * P / K * np.sum(sinc ** 2 * (1.0 / m).real))
 
 
 def _shift(rise):
@@ -587,9 +595,12 @@ def dry_heating_truth(substrate: str, v) -> dict:
             mu = (float(mu_hys_truth(substrate, a_b * speed)) * bs_b / bl_b
                   + tau(a_i * speed) / bs_i * area / NOMINAL_PRESSURE_PA)
             P = mu * NOMINAL_PRESSURE_PA * speed
-            l = area * THERMAL_CONTACT_PERIOD_M[substrate] / 2.0
-            flash = _periodic_flash(P, area, THERMAL_CONTACT_PERIOD_M[substrate], speed)
-            background = P * r_rubber * r_sub / (r_rubber + r_sub)
+            period = THERMAL_CONTACT_PERIOD_M[substrate]
+            l = area * period / 2.0
+            r_flash = _periodic_flash(1.0, area, period, speed)
+            r_sub_contacts = r_sub + _periodic_flash(1.0, area, period, 0.0, *THERMAL_SUBSTRATE[substrate])
+            into_rubber = P * r_sub_contacts / (r_flash + r_rubber + r_sub_contacts)
+            flash, background = r_flash * into_rubber, r_rubber * into_rubber
             delta = np.sqrt(THERMAL_DIFFUSIVITY * 2.0 * l / speed)
             x = THERMAL_DISSIPATION_DEPTH_M[substrate] / delta
             new_i, new_b = background + flash, background + flash * -np.expm1(-x) / x
