@@ -24,7 +24,10 @@ from labfric.bench import Table, timed
 MARKER = "# --- the prediction (issue 12)"
 
 
-def _core_inputs(seed: int = 7):
+def _core_inputs(seed: int = 7, heated: bool = True):
+    """The truth's runs with 1 % noise. ``heated=False``: the dry run without its frictional heating,
+    the truth an isothermal fit (no thermal data here) can recover; the modulus step is the truth's
+    own (Table 18's g_inf), as a fit of the adhesion law is judged on its law, not on the Prony fit."""
     from labfric.analysis import Result
     from labfric.samplegen import tribometer as truth
 
@@ -37,11 +40,11 @@ def _core_inputs(seed: int = 7):
     v = np.array(truth.PREDICTION_SPEEDS_M_S)
     runs = {}
     for cond in truth.PREDICTION_CONDITIONS:
-        mu = truth.mu_condition_truth("multi_indenter", cond, v) * (1 + 0.01 * rng.standard_normal(len(v)))
+        mu = truth.mu_condition_truth("multi_indenter", cond, v, thermal=heated) * (1 + 0.01 * rng.standard_normal(len(v)))
         runs[cond] = Result(data={"summary": [{"speed_m_s": float(a), "mu": float(b), "mu_std": 0.01 * float(b)}
                                               for a, b in zip(v, mu)], "temperature_C": 20.0},
                             info={"step": f"friction_{cond}", "condition": cond})
-    prony = Result(data={"g_inf": truth.PRONY_G_INF})
+    prony = Result(data={"g_inf": truth.PRONY_G_INF if heated else truth.THESIS_G_INF})
     return hys, runs, prony
 
 
@@ -67,7 +70,7 @@ def _predict(hys, runs, prony):
 def _core(quick: bool) -> Table:
     from labfric.samplegen import tribometer as truth
 
-    hys, runs, prony = _core_inputs()
+    hys, runs, prony = _core_inputs(heated=False)  # no thermal data: the isothermal truth
     _predict(hys, runs, prony)  # imports (scipy.optimize, stats) outside the timing
     (adh, pred), seconds = timed(lambda: _predict(hys, runs, prony), repeat=3 if quick else 10)
     table = Table("Prediction once hysteresis exists: adhesion fit + 3 x wet_adhesion + friction_prediction "
