@@ -210,7 +210,7 @@ def test_report_sections_lead_with_the_prediction(scene_run, registry):
 
 def test_a_miss_beyond_both_uncertainties_is_counted_per_speed():
     """|pred - meas| > half + 1.96 sd: hand numbers on either side of the bound."""
-    from plugins.friction_prediction import Z95, _miss_warning, outside_uncertainty
+    from labfric.plugins.friction_prediction import Z95, _miss_warning, outside_uncertainty
 
     pred = np.array([1.00, 1.00, 1.00, 1.00])
     half = np.array([0.05, 0.05, 0.05, 0.05])
