@@ -49,6 +49,20 @@ def drawing_shortcuts():
 
 
 @contextmanager
+def _replaced(owner, **attributes):
+    """``owner``'s attributes (matplotlib methods) replaced for the context, the originals put back
+    after it, also when a drawing fails."""
+    originals = {name: getattr(owner, name) for name in attributes}
+    for name, value in attributes.items():
+        setattr(owner, name, value)
+    try:
+        yield
+    finally:
+        for name, value in originals.items():
+            setattr(owner, name, value)
+
+
+@contextmanager
 def _ticks_once_per_pass():
     """Each axis' ticks located, formatted and measured once per state of the axis, not once per
     caller. matplotlib's ``Axis._update_ticks`` (locate the ticks, format their labels, move the
@@ -85,12 +99,11 @@ def _ticks_once_per_pass():
             found = memo[key] = (now, original_boxes(axis, ticks, renderer), renderer)
         return list(found[1][0]), list(found[1][1])
 
-    Axis._update_ticks, Axis._get_ticklabel_bboxes = update_ticks, label_boxes
-    try:
-        yield
-    finally:
-        Axis._update_ticks, Axis._get_ticklabel_bboxes = original_update, original_boxes
-        memo.clear()
+    with _replaced(Axis, _update_ticks=update_ticks, _get_ticklabel_bboxes=label_boxes):
+        try:
+            yield
+        finally:
+            memo.clear()
 
 
 @contextmanager
@@ -120,11 +133,8 @@ def _minor_ticks_in_view():
         keep = [i for i, t in enumerate(placed) if np.isfinite(t) and transforms._interval_contains_close(interval, t)]
         return locs[keep] if len(keep) < len(locs) else locs
 
-    Axis.get_minorticklocs = minor_locs
-    try:
+    with _replaced(Axis, get_minorticklocs=minor_locs):
         yield
-    finally:
-        Axis.get_minorticklocs = original
 
 
 def _clone_artist(artist):
@@ -186,11 +196,8 @@ def _ticks_cloned():
             return  # a copy of src already
         original_copy(axis, src, dest)
 
-    Axis._get_tick, Axis._copy_tick_props = get_tick, copy_tick_props
-    try:
+    with _replaced(Axis, _get_tick=get_tick, _copy_tick_props=copy_tick_props):
         yield
-    finally:
-        Axis._get_tick, Axis._copy_tick_props = original_get, original_copy
 
 
 def _bare(tick) -> bool:
@@ -269,12 +276,11 @@ def _bare_ticks_drawn_together():
         renderer.close_group(tick.__name__)
         return None
 
-    Axis.draw, Tick.draw = axis_draw, tick_draw
-    try:
-        yield
-    finally:
-        Axis.draw, Tick.draw = original_axis_draw, original_tick_draw
-        runs.clear()
+    with _replaced(Axis, draw=axis_draw), _replaced(Tick, draw=tick_draw):
+        try:
+            yield
+        finally:
+            runs.clear()
 
 
 @contextmanager
@@ -299,11 +305,8 @@ def _marker_copies_shallow():
             return
         original(marker_style, marker)
 
-    MarkerStyle._set_marker = set_marker
-    try:
+    with _replaced(MarkerStyle, _set_marker=set_marker):
         yield
-    finally:
-        MarkerStyle._set_marker = original
 
 
 #: text layouts (line metrics, box relative to the text's anchor) by everything they depend on
@@ -333,8 +336,5 @@ def _text_layouts_shared():
             found = _TEXT_LAYOUTS[key] = original(text, renderer)
         return found
 
-    Text._get_layout = layout
-    try:
+    with _replaced(Text, _get_layout=layout):
         yield
-    finally:
-        Text._get_layout = original
