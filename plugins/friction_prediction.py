@@ -79,7 +79,7 @@ def outside_uncertainty(pred, half, mu_meas, mu_std):
     return np.abs(pred - mu_meas) > half + Z95 * sd
 
 
-def _miss_warning(name, v, outside, rel, alpha, alpha_measured) -> str | None:
+def _miss_warning(name, v, outside, rel, rms, alpha, alpha_measured) -> str | None:
     """The loud line when a condition's prediction misses its measurement beyond both uncertainties
     at more than half of its speeds (the report's error table alone is easy to overlook)."""
     n, k = len(outside), int(np.count_nonzero(outside))
@@ -87,7 +87,7 @@ def _miss_warning(name, v, outside, rel, alpha, alpha_measured) -> str | None:
         return None
     i = int(np.argmax(np.abs(rel)))
     text = (f"{name}: the prediction misses the measurement beyond both uncertainties at {k} of {n} speeds "
-            f"(RMS relative error {math.sqrt(np.mean(rel ** 2)):.0%}, {rel[i]:+.0%} at {v[i]:.3g} m/s)")
+            f"(RMS relative error {rms:.0%}, {rel[i]:+.0%} at {v[i]:.3g} m/s)")
     if alpha_measured is not None:
         text += (f"; there alpha predicted {alpha[i]:.2f} against {alpha_measured[i]:.2f} from the run (Eq. 114): "
                  "the wet model is what misses")
@@ -417,12 +417,12 @@ def friction_prediction(inputs: Inputs, params: dict) -> Result:
             for i, row in enumerate(points):
                 row["mu_hys_parts"] = {s: float(interpolate_log_speed([v[i]], hv_, m_)[0]) for s, hv_, m_ in parts}
         rel_ok = np.abs(rel) if rel is not None else np.array([])
+        rms = float(math.sqrt(np.mean(rel_ok ** 2))) if len(rel_ok) else None
         outside = outside_uncertainty(pred, half, mu_meas, mu_std) if mu_meas is not None else np.zeros(0, bool)
-        miss = _miss_warning(name, v, outside, rel, alpha, alpha_measured) if len(rel_ok) else None
+        miss = _miss_warning(name, v, outside, rel, rms, alpha, alpha_measured) if rms is not None else None
         if miss:
             warnings.append(miss)
-        conditions.append({"name": name, "points": points, "alpha_source": alpha_note,
-                           "rms_relative_error": float(math.sqrt(np.mean(rel_ok ** 2))) if len(rel_ok) else None,
+        conditions.append({"name": name, "points": points, "alpha_source": alpha_note, "rms_relative_error": rms,
                            "max_relative_error": float(np.max(rel_ok)) if len(rel_ok) else None,
                            "speeds_outside_uncertainty": int(np.count_nonzero(outside))})
 

@@ -219,10 +219,11 @@ def test_a_miss_beyond_both_uncertainties_is_counted_per_speed():
     assert outside_uncertainty(pred, half, meas, sd).tolist() == [False, True, True, True]
     v = np.array([1e-4, 1e-3, 1e-2, 1e-1])
     rel = (pred - meas) / meas
-    text = _miss_warning("water", v, np.array([False, True, True, True]), rel, np.ones(4), np.full(4, 0.35))
+    rms = float(np.sqrt(np.mean(rel ** 2)))
+    text = _miss_warning("water", v, np.array([False, True, True, True]), rel, rms, np.ones(4), np.full(4, 0.35))
     assert text.startswith("water: the prediction misses the measurement beyond both uncertainties at 3 of 4 speeds")
     assert "alpha predicted 1.00 against 0.35" in text
-    assert _miss_warning("dry", v, np.array([False, True, True, False]), rel, np.ones(4), None) is None  # half: quiet
+    assert _miss_warning("dry", v, np.array([False, True, True, False]), rel, rms, np.ones(4), None) is None  # half: quiet
 
 
 def test_each_condition_that_misses_its_measurement_says_so(scene_run):
