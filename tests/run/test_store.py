@@ -193,19 +193,22 @@ def test_two_processes_writing_one_store(tmp_path):
     store.close()
 
 
-def test_two_scene_runs_on_one_out_folder(tmp_path, samples):
-    scene = tmp_path / "scene.toml"
-    scene.write_text(textwrap.dedent(f"""
-        [scene]
-        name = "concurrent"
-        [[inputs]]
-        id = "dma"
-        file = "{(samples / 'ares_trios_text_sweeps.txt').as_posix()}"
-        [steps.glass_transition]
-        inputs = ["dma"]
-        [outputs]
-        results = ["glass_transition"]
-    """))
+#: one glass_transition step on the sample temperature sweep
+TG_SCENE = """
+    [scene]
+    name = "{name_}"
+    [[inputs]]
+    id = "dma"
+    file = "{samples}/ares_trios_text_sweeps.txt"
+    [steps.glass_transition]
+    inputs = ["dma"]
+    [outputs]
+    results = ["glass_transition"]
+"""
+
+
+def test_two_scene_runs_on_one_out_folder(tmp_path, write_scene):
+    scene = write_scene(TG_SCENE, name_="concurrent")
     out = tmp_path / "out"
     exe = [sys.executable, "-m", "labfric.cli"] if not (Path(sys.executable).parent / "labfric").exists() \
         else [str(Path(sys.executable).parent / "labfric")]
@@ -220,18 +223,6 @@ def test_two_scene_runs_on_one_out_folder(tmp_path, samples):
     assert results["cached_steps"] == ["glass_transition"]
 
 
-#: one glass_transition step on the sample temperature sweep
-TG_SCENE = """
-    [scene]
-    name = "{name_}"
-    [[inputs]]
-    id = "dma"
-    file = "{samples}/ares_trios_text_sweeps.txt"
-    [steps.glass_transition]
-    inputs = ["dma"]
-    [outputs]
-    results = ["glass_transition"]
-"""
 
 
 def test_damaged_entry_in_a_scene_run_recomputes_to_the_same_result(tmp_path, cli, write_scene):
