@@ -24,24 +24,7 @@ from labfric.contact.fe import (FEResolution, _Factorised, arm_dissipation_coeff
 from labfric.contact.spectral import ShiftedModulus, ViscoelasticBlock, solve_steady_contact
 from labfric.contact.substrates import SineProfile, parse_substrate
 from labfric.models.viscoelastic import PronySeries
-
-# standard linear solid in shear: G(t) = G_inf + G_1 exp(-t/tau); tan(delta) peaks at
-# omega = sqrt(G_0/G_inf)/tau
-G_INF, G_1, TAU = 1.0e6, 9.0e6, 1.0e-2
-G_0 = G_INF + G_1
-SLS = PronySeries.from_arrays(G_0, [G_1 / G_0], [TAU], G_INF / G_0)
-
-
-def sls_complex(omega):
-    wt = omega * TAU
-    return G_INF + G_1 * wt * wt / (1 + wt * wt) + 1j * G_1 * wt / (1 + wt * wt)
-
-
-def layer_S(s, nu):
-    """S(s = kH, nu) of a layer bonded at y = H under a frictionless normal load at y = 0
-    (Carbone & Mangialardi 2008): the compliance of harmonic k is (1 - nu)/(G k) S."""
-    a = 3 - 4 * nu
-    return (a * math.sinh(2 * s) - 2 * s) / (a * math.cosh(2 * s) + 2 * s * s + 5 - 12 * nu + 8 * nu * nu)
+from sls_truth import G_0, G_1, G_INF, SLS, TAU, layer_S, sls_complex  # the shared SLS and closed forms
 
 
 # ---------------------------------------------------------------------------------------------

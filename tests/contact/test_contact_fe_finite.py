@@ -34,6 +34,7 @@ from labfric.contact.fe_finite import (ProblemState, SimoArms, Yeoh, _cofactor, 
 from labfric.contact.spectral import ViscoelasticBlock
 from labfric.contact.substrates import SineProfile, parse_substrate
 from labfric.models.viscoelastic import PronySeries
+from sls_truth import G_0, G_INF, SLS, TAU, layer_S, sls_complex  # the shared SLS and closed forms
 
 H_CB40 = Yeoh(0.580e6, 0.0525e6, 0.174e6)   # thesis Table 10, Pa
 
@@ -175,15 +176,6 @@ def test_ramp_relaxation_against_the_hereditary_integral():
 # contact
 # ---------------------------------------------------------------------------------------------
 
-G_INF, G_1, TAU = 1.0e6, 9.0e6, 1.0e-2
-G_0 = G_INF + G_1
-SLS = PronySeries.from_arrays(G_0, [G_1 / G_0], [TAU], G_INF / G_0)
-
-
-def layer_S(s, nu):
-    a = 3 - 4 * nu
-    return (a * math.sinh(2 * s) - 2 * s) / (a * math.cosh(2 * s) + 2 * s * s + 5 - 12 * nu + 8 * nu * nu)
-
 
 def full_contact_case():
     """(wavelength, p0, H, amplitude h, speed v, closed-form mu) of the small-strain full-contact
@@ -195,8 +187,7 @@ def full_contact_case():
     S = layer_S(k * H, 0.5)
     h = 0.5 * p0 / abs(1.0 / (0.5 / (G_0 * k) * S))
     v = math.sqrt(G_0 / G_INF) / TAU / k
-    wt = k * v * TAU
-    G_star = G_INF + G_1 * wt * wt / (1 + wt * wt) + 1j * G_1 * wt / (1 + wt * wt)
+    G_star = sls_complex(k * v)
     return wavelength, p0, H, h, v, k * h * h * (1.0 / (0.5 / (G_star * k) * S)).imag / (2 * p0)
 
 

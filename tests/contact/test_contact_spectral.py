@@ -19,24 +19,7 @@ from labfric.contact.spectral import (ViscoelasticBlock, layer_factor, mu_from_e
                                       solve_curve, solve_steady_contact)
 from labfric.contact.substrates import Profile, SineProfile, parse_substrate
 from labfric.models.viscoelastic import PronySeries
-
-# A standard linear solid (one Maxwell arm and a spring) in shear:
-# G(t) = G_inf + G_1 exp(-t/tau),  G'' = G_1 w tau / (1 + (w tau)^2), tan(delta) peaks at
-# w = sqrt(G_0/G_inf)/tau with tan(delta)_max = G_1 / (2 sqrt(G_inf G_0)).
-G_INF, G_1, TAU = 1.0e6, 9.0e6, 1.0e-2
-G_0 = G_INF + G_1
-SLS = PronySeries.from_arrays(G_0, [G_1 / G_0], [TAU], G_INF / G_0)
-
-
-def sls_loss(omega):
-    """G''(omega) of the SLS, written out here (not through PronySeries)."""
-    wt = omega * TAU
-    return G_1 * wt / (1.0 + wt * wt)
-
-
-def sls_complex(omega):
-    wt = omega * TAU
-    return G_INF + G_1 * wt * wt / (1.0 + wt * wt) + 1j * G_1 * wt / (1.0 + wt * wt)
+from sls_truth import G_0, G_1, G_INF, SLS, TAU, sls_complex, sls_loss  # the SLS, its moduli written out
 
 
 class Elastic:
