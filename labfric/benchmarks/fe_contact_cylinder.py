@@ -61,6 +61,16 @@ What is compared, and what tolerance means something
 * mu_hys (the rolling resistance F_x / F_N = -x_centroid / R): no CONTACT figure; the spectral
   method and the FE against Hunter's semi-analytical solution of the isolated half-space.
 
+Measured (the full table): pmax within 7.0e-5 .. 1.6e-4 of CONTACT in all six cases (the largest,
+case 4, tau_C = 2 s), while the spectral method and Hunter agree on the same sampled maximum to
+< 1e-5: what remains is CONTACT's (its elements, its quadratures, its 4 digits). Every contact end
+within one element. mu: spectral within 8e-5 (0.009 s), 7e-5 (0.045 s), 2.7e-3 (2 s) of Hunter;
+the FE on the 0.4 m block within 7.3e-4 and 7.3e-3 of Hunter (8e-6 and 4.8e-4 of the spectral
+method on its block: the rest is the depth), 2-3 s each. So "the spectral solver agrees with
+CONTACT's viscoelastic cylinder within 0.02 %" holds for the pressure maximum, the one quantity
+CONTACT lists that can be compared at that level; the contact agrees to CONTACT's element, and
+the rolling resistance cannot be compared with CONTACT at all (it is checked against Hunter).
+
 labfric's set-up, and the errors that belong to it
 --------------------------------------------------
 * Spectral: a periodic array of parabolic cylinders on the half-space (``height_m=None``), period
@@ -82,6 +92,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 
 import numpy as np
 
@@ -240,29 +251,36 @@ def contact_table(quick: bool = False) -> Table:
 
     cases = (2,) if quick else (1, 2, 3, 4, 5, 6)
     centres = element_centres_m()
+    residual = 0.0
     table = Table("CONTACT (Vollebregt): two viscoelastic PA6 cylinders rolling, R = 50 mm combined, 600 N/mm, "
                   "1 m/s (examples/visc_cylindr of github.com/eve70a/CONTACT) against the spectral method, "
                   "Hunter's half-space and the steady FE on a 0.4 m block",
                   ["case", "tau_C_s", "pmax_contact_MPa", "pmax_spectral_MPa", "pmax_rel", "pmax_hunter_MPa",
                    "ends_contact_mm", "ends_spectral_mm", "ends_within_element", "period_m", "mu_hunter",
-                   "mu_spectral", "mu_spectral_rel", "mu_fe", "mu_fe_rel", "fe_vs_same_block", "fe_wall_s",
+                   "mu_spectral", "mu_spectral_rel", "mu_fe", "mu_fe_rel", "depth_error", "fe_vs_same_block", "fe_wall_s",
                    "spectral_wall_s"])
     for case in cases:
         tau_c, G, elastic, first, last, pmax = CONTACT_CASES[case]
         fg = 0.0 if elastic else FG
         state, wall = spectral_state(tau_c, G, fg)
         p_spectral = float(pressure_at(state, centres).max()) / 1e6
-        hunter = hunter_solution(equivalent_sls(tau_c, G, fg), RADIUS_M, LOAD_N_PER_M, SPEED_M_S)
+        with warnings.catch_warnings():
+            # tau_C = 2 s: quad reports round-off in the edge condition's tail integrals; the
+            # solution's own check (the leading-edge residual, 3e-9 there) is kept in a note
+            warnings.simplefilter("ignore")
+            hunter = hunter_solution(equivalent_sls(tau_c, G, fg), RADIUS_M, LOAD_N_PER_M, SPEED_M_S)
+        residual = max(residual, hunter.residual)
         p_hunter = float(hunter.pressure(centres).max()) / 1e6
         up, down = contact_ends_m(first, last)
         lo, hi = loaded_ends_m(state)
         within = abs(lo - up) < ELEMENT_M and abs(hi - down) < ELEMENT_M
-        mu_rel = abs(state.mu / hunter.mu - 1.0) if hunter.mu else abs(state.mu)
-        fe = ("-", float("nan"), float("nan"), float("nan"))
+        mu_rel = abs(state.mu / hunter.mu - 1.0) if hunter.mu else float("nan")   # elastic: mu = 0
+        fe = ("-", float("nan"), float("nan"), float("nan"), float("nan"))
         if not elastic and 0.0 < tau_c < 1.0:
             mu_fe, _, same_block, fe_wall, _ = _fe(tau_c)
-            fe = (mu_fe, abs(mu_fe / hunter.mu - 1.0), abs(mu_fe / same_block - 1.0), fe_wall) \
-                if isinstance(mu_fe, float) else (mu_fe, float("nan"), float("nan"), fe_wall)
+            depth_error = abs(same_block / hunter.mu - 1.0)    # the spectral method on the FE's block
+            fe = (mu_fe, abs(mu_fe / hunter.mu - 1.0), depth_error, abs(mu_fe / same_block - 1.0), fe_wall) \
+                if isinstance(mu_fe, float) else (mu_fe, float("nan"), depth_error, float("nan"), fe_wall)
         # pressures as text with 5 digits: the comparison is at 1e-4, the table's floats show 4
         table.add(case, tau_c, f"{pmax:.2f}", f"{p_spectral:.3f}", abs(p_spectral / pmax - 1.0), f"{p_hunter:.3f}",
                   f"{-up * 1e3:.2f}..{-down * 1e3:.2f}", f"{-lo * 1e3:.3f}..{-hi * 1e3:.3f}", within,
@@ -275,11 +293,14 @@ def contact_table(quick: bool = False) -> Table:
                        "influence numbers are quadratures to epsrel 1e-3 (m_visc.f90)")
     table.notes.append("mu: no CONTACT figure (the listing has no pressures and no rolling resistance); spectral "
                        "and FE against Hunter's semi-analytical isolated half-space; the FE on a 0.4 m block (period "
-                       "0.8 m), whose depth alone costs -7.2e-4 / -7.8e-3 of mu at tau_C = 0.009 / 0.045 s "
-                       "(fe_vs_same_block = the FE against the spectral method on that block: the FE's own error)")
+                       "0.8 m); depth_error = the spectral method on that block against Hunter (the depth's own "
+                       "error), fe_vs_same_block = the FE against it (the FE's own error)")
     table.notes.append("cases 5, 6: elastic (Hertz: pmax 60.318 / 85.303 MPa at the centre); case 1 (tau_C = 0) is "
                        "the relaxed solid, the same as case 5; case 4 has no FE row (its memory V tau_C = 2 m "
                        "needs a period of ~25 m)")
+    table.notes.append(f"Hunter's solutions: leading-edge residual at most {residual:.1e}")
+    table.notes.append("the brief's 'within 0.02 % of CONTACT' is supported for pmax only: the contact is compared "
+                       "to CONTACT's element (0.16 mm) and mu has no CONTACT figure")
     rows = table.rows
     table.target("pmax within 0.02 % of CONTACT", all(r[4] < 2e-4 for r in rows),
                  ", ".join(f"case {r[0]}: {r[4]:.2e}" for r in rows))
@@ -290,7 +311,7 @@ def contact_table(quick: bool = False) -> Table:
                  ", ".join(f"case {r[0]}: {r[12]:.2e}" for r in visco))
     fe_rows = [r for r in rows if isinstance(r[13], float)]
     table.target("FE on the 0.4 m block within 1 % of Hunter", bool(fe_rows) and all(r[14] < 0.01 for r in fe_rows),
-                 ", ".join(f"case {r[0]}: {r[14]:.2e} ({r[16]:.1f} s)" for r in fe_rows))
+                 ", ".join(f"case {r[0]}: {r[14]:.2e} ({r[17]:.1f} s)" for r in fe_rows))
     return table
 
 

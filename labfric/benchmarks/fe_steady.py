@@ -16,9 +16,10 @@ suite ``fe``), the method=fe default on a periodic small-strain block (issue 21)
    the same block (which separates the depth's error from the FE's). Target: the 40 mm block
    within 1 % of Hunter.
 
-The CONTACT rolling cylinder (Vollebregt) is not here: its input deck (``examples/visc_cylindr.inp``
-of the public CONTACT repository, after Wang & Knothe 1993) is public, its results are not in the
-repository's reference material, and it rolls two viscoelastic cylinders with traction.
+The CONTACT rolling cylinder (Vollebregt's viscoelastic cylinders, ``examples/visc_cylindr`` of the
+public CONTACT repository, after Wang & Knothe 1993) is ``fe_contact_cylinder``: CONTACT's listed
+results cited there, the pair posed as Hunter's problem, the spectral method and the FE on a 0.4 m
+block.
 """
 
 from __future__ import annotations
@@ -135,10 +136,8 @@ def halfspace_table(quick: bool = False) -> Table:
         mu = data["mu_hys"][0]
         table.add(depth, period, truth, spectral, mu, abs(mu / truth - 1.0), abs(mu / spectral - 1.0),
                   abs(spectral / truth - 1.0), data["error_estimate"], wall, cpu)
-    table.notes.append("Vollebregt's CONTACT viscoelastic cylinder (examples/visc_cylindr.inp, after Wang & Knothe "
-                       "1993) is not this row: its input deck is public, its results are not in the reference "
-                       "material, and it rolls two viscoelastic cylinders with traction; Hunter's closed form is "
-                       "the frictionless half-space that the FE's deep block stands in for")
+    table.notes.append("Vollebregt's CONTACT viscoelastic cylinders (examples/visc_cylindr, after Wang & Knothe 1993): "
+                       "the table of fe_contact_cylinder (its deep block 0.4 m, against CONTACT's listing and Hunter)")
     table.target("the deepest block within 1 % of Hunter's half-space", bool(table.rows) and all(
         isinstance(r[4], float) and r[5] < 0.01 for r in table.rows[-1:]),
                  ", ".join(f"depth {r[0] * 1e3:g} mm: " + ("refused" if r[4] == "refused" else f"{r[5]:.2%}")
