@@ -17,10 +17,11 @@ creep time tau_C = 0, 0.009, 0.045, 2 s (cases 1-4), and the elastic cases G = 5
 a 2-D strip of 99 elements of 0.16 mm (the first one centred at x = -7.92 mm; one element
 row 1000 mm long). From ``ref_out`` per case: PMAX (MPa, the largest element pressure) and the
 contact elements (the "form of the contact" line): 11-90, 26-87, 26-82, 23-78, 11-90, 23-78.
-CONTACT does not list the pressures themselves, nor a rolling resistance, so mu_hys has no
-CONTACT figure; its APPROACH is that of the 1000 mm strip of a 3-D half-space (the 2-D approach
-is defined only up to a constant) and its elastic energy, creepage and frictional power belong to
-the tangential problem: those are not compared.
+(XC1 is the first element's centre: only so do the elastic cases' Hertz contacts, a = 6.333 and
+4.478 mm, cover elements 11-90 and 23-78.) CONTACT does not list the pressures themselves, nor a
+rolling resistance, so mu_hys has no CONTACT figure; its APPROACH is that of the 1000 mm strip of
+a 3-D half-space (the 2-D approach is defined only up to a constant) and its elastic energy,
+creepage and frictional power belong to the tangential problem: those are not compared.
 
 The same problem for labfric (derivation)
 -----------------------------------------
@@ -37,16 +38,18 @@ The same problem for labfric (derivation)
 3. Rolling. Both cylinders roll at V = 1 m/s (the creepage ~1e-2 changes the material speeds by
    1 %, which CONTACT's viscoelastic coefficients ignore as well: VT = V tau_C for both bodies),
    so the material of each passes through the contact at V and a point's history lies upstream
-   at the distance V t. The normal surface displacements add: u1 + u2 = 2 (1 - nu) J[Boussinesq],
-   the plane-strain compliance of ONE half-space with twice a body's compliance,
-   1/E*(t) = 2 (1 - nu) J(t) / 2 = (1 - nu) J(t): E*_glassy = G / (1 - nu) = 1905 MPa,
-   E*_relaxed = 952.5 MPa. Hence: a rigid parabolic cylinder of R = 50 mm sliding (frictionless)
+   at the distance V t. The normal surface displacements of the two bodies are equal and add:
+   each has the plane-strain compliance (1 - nu^2)/E = (1 - nu) J(t) / 2, so the pair is ONE
+   half-space of twice that, 1/E*(t) = (1 - nu) J(t), against a rigid cylinder: E*_glassy =
+   G / (1 - nu) = 1905 MPa, E*_relaxed = 952.5 MPa (Hertz with these: pmax 85.303 and 60.318 MPa,
+   CONTACT's elastic cases 6 and 5: 85.29 and 60.32 at the element centres). Hence: a rigid parabolic cylinder of R = 50 mm sliding (frictionless)
    at 1 m/s on a viscoelastic half-space with that E*(w) -- Hunter's (1961) problem. labfric
    gives it as the incompressible shear series G_eq(w) = G*(w) / (4 (1 - nu)) (E* = 4 G_eq), which
    is exact for the half-space (only E* enters) and lets the FE (elastic bulk) pose it too.
 4. Direction. CONTACT rolls towards +x, so the material enters the contact at +x; labfric's rubber
    moves in +x and enters at -x: x_labfric = -x_CONTACT (the contact shifts towards the leading
-   edge, +x in CONTACT's listing).
+   edge, +x in CONTACT's listing; its slip zone, at the trailing edge in Carter's theory, sits at
+   the small x).
 
 What is compared, and what tolerance means something
 ----------------------------------------------------
