@@ -15,7 +15,8 @@ warning when the spreading step could not give W_dry). With ``drainage = rough``
 ``block_length`` and ``block_width``) only the share of the dry contact that the substrate's texture
 has drained while under the block can dry (``labfric.models.squeeze_rough``, Lorenz & Persson's
 squeeze-out through the roughness; squeeze_out point 9): the micro wave's grooves drain along their
-crests to the block's sides, a measured band across each patch; column ``drained_share``.
+crests to the block's sides, a measured band across each patch; columns ``drained_share`` and
+``sealed_share`` (the real contact in patches whose texture percolates and keeps sealed pools).
 Output ``model`` = ``squeeze_out``, ``alpha_predicted`` {liquid: [alpha per speed]} on
 ``speeds_m_s`` (the given speeds and ``points_per_decade`` between them), ``work_of_separation``
 {liquid: {ratio, known, W_dry_mN_m, W_wet_mN_m}}, ``points`` (with ``dry_share`` and ``work_ratio``) and the
@@ -361,7 +362,7 @@ def _drainage(micro, params: dict, modulus_of, viscosity: float, speeds, sets, c
         seal = face.sealing_pressure_Pa * scale[at]  # above it the contact percolates: sealed pools
         edges = np.r_[0, np.cumsum(n)]
         found = {(id(s), round(math.log10(v[i]), 9)): (edges[k], edges[k + 1]) for k, (i, s) in enumerate(pairs)}
-        cache.update(face=face, E=E, scale=scale, p=p, ell=ell, at=at, n=n, found=found,
+        cache.update(face=face, E=E, scale=scale, p=p, ell=ell, at=at, n=n, found=found, sealed_mask=p >= seal,
                      sealed=np.add.reduceat(p >= seal, edges[:-1]))
     c = cache
     shares = squeeze_rough.scaled_residence_means(c["face"], c["p"], c["scale"][c["at"]], viscosity, c["ell"],
@@ -369,19 +370,36 @@ def _drainage(micro, params: dict, modulus_of, viscosity: float, speeds, sets, c
     found = c["found"]
     at_speed = {round(math.log10(x), 9): i for i, x in enumerate(v)}
 
-    def drained(speed, patches, band_modulus):
+    def prepared(speed, patches, band_modulus):
+        """The (lo, hi) slice of the prepared patches, or None (a speed or modulus not prepared)."""
         key = (id(patches), round(math.log10(speed), 9))
         i = at_speed.get(key[1])
         if key in found and (not band or band_modulus is None or math.isclose(band_modulus, c["E"][i], rel_tol=1e-12)):
-            lo, hi = found[key]
-            return shares[lo:hi]
-        # a speed or modulus not prepared: the same table, one call
+            return found[key]
+        return None
+
+    def pressure_scale(speed, band_modulus):
         E = band_modulus if band else float(np.asarray(modulus_of(np.array([speed / micro.wavelength_m])),
                                                        float)[0]) / (1.0 - micro.poisson ** 2)
-        P = E if band else c["face"].pressure_scale_Pa * E
+        return E if band else c["face"].pressure_scale_Pa * E
+
+    def drained(speed, patches, band_modulus):
+        where = prepared(speed, patches, band_modulus)
+        if where is not None:
+            return shares[where[0]:where[1]]
+        # a speed or modulus not prepared: the same table, one call
         ell = 0.5 * patches.widths_m if band else 0.5 * width
-        return squeeze_rough.scaled_residence_means(c["face"], load * patches.pressures_Pa, P, viscosity, ell,
-                                                    length / speed)
+        return squeeze_rough.scaled_residence_means(c["face"], load * patches.pressures_Pa,
+                                                    pressure_scale(speed, band_modulus), viscosity, ell, length / speed)
+
+    def sealed(speed, patches, band_modulus):
+        """Which patches' texture percolates at their (3-D) pressure and keeps sealed pools."""
+        where = prepared(speed, patches, band_modulus)
+        if where is not None:
+            return c["sealed_mask"][where[0]:where[1]]
+        return load * patches.pressures_Pa >= c["face"].sealing_pressure_Pa * pressure_scale(speed, band_modulus)
+
+    drained.sealed = sealed
 
     how = ("isotropic band, open across each patch: l = the patch's half-width" if band
            else f"micro grooves sealed across the sliding direction, drained along them: l = block_width / 2 = {0.5 * width:g} m")
@@ -418,7 +436,11 @@ def _squeeze_out(inputs: Inputs, params: dict, speeds, warnings: list) -> Result
                               f"{rows[0]['drained_share']:.3g} at {rows[0]['speed_m_s']:.3g} m/s and "
                               f"{rows[-1]['drained_share']:.3g} at {rows[-1]['speed_m_s']:.3g} m/s"
                               + (f"; up to {sealed[0]} of {sealed[1]} patches keep sealed pools (their contact "
-                                 f"percolates, A/A0 >= {squeeze_rough.PERCOLATION_SHARE})" if sealed[0] else ""))
+                                 f"percolates, A/A0 >= {squeeze_rough.PERCOLATION_SHARE}), holding "
+                                 f"{rows[0]['sealed_share']:.3g} of the real contact at {rows[0]['speed_m_s']:.3g} m/s "
+                                 f"and {rows[-1]['sealed_share']:.3g} at {rows[-1]['speed_m_s']:.3g} m/s (column "
+                                 "sealed_share: the softer rubber at low speed touches more and seals more)"
+                                 if sealed[0] else ""))
         alpha[liquid.name] = [r["alpha_predicted"] for r in rows]
         work[liquid.name] = {"ratio": liquid.work_ratio, "known": case.get("work_ratio") is not None,
                              "W_dry_mN_m": case.get("W_dry_mN_m"), "W_wet_mN_m": -case["S_mN_m"]}
@@ -580,7 +602,7 @@ def report(result: Result) -> ReportSection:
                 f"{', '.join(f'{x:.3g}' for x in d['solved_speeds_m_s'])} m/s; E' from {d['modulus_source']}; "
                 f"{d['geometry']} squeeze film; {d.get('scales')}; drainage of the texture: {d.get('drainage', 'none')}. "
                 "Nothing here is fitted to a wet friction run.</p>")
-        cols = ["liquid", "speed_m_s", "alpha_predicted", "patches", "micro_contact_share", "drained_share",
+        cols = ["liquid", "speed_m_s", "alpha_predicted", "patches", "micro_contact_share", "drained_share", "sealed_share",
                 "dry_share_of_patch_area",
                 "h_rupture_min_m", "squeeze_time_min_s",
                 "squeeze_time_max_s", "contact_time_min_s", "contact_time_max_s", "dewetting_speed_max_m_s",
@@ -603,7 +625,7 @@ def report(result: Result) -> ReportSection:
 ANALYSIS = Analysis(
     name="dewetting",
     function=dewetting,
-    version="11",
+    version="12",
     description="squeeze-out, rupture and dewetting of the lubricant film per contact patch of a hysteresis "
                 "solution: predicted alpha(v); without one, v_d = S^2/(h_min eta E') (Eq. 113, Hamrock-Dowson h_min)",
     uses=("spreading", "mastering", "prony", "hysteresis", "roughness"),

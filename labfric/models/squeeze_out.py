@@ -510,13 +510,14 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
     pressure profiles the micro contacts are resolved along each patch (point 5c); the
     rupture diagnostics (h_r_m, t_s_s, v_d_m_s) are then per pressure sample. ``drainage(v, patches,
     band_modulus)``: each patch's drained share of its dry contact (point 9, ``labfric.models.squeeze_rough``),
-    None for a texture that drains at once. ``shared``: a dict that keeps the liquid's independent part
+    None for a texture that drains at once; its optional attribute ``sealed`` (same arguments) says
+    which patches' texture percolates and keeps sealed pools (``sealed_share``, a diagnostic). ``shared``: a dict that keeps the liquid's independent part
     (the samples, the micro contacts, E' per patch) per patch set and speed for the next liquid."""
     w, p = patches.widths_m, patches.pressures_Pa
     out = {"alpha": 0.0, "h_r_m": np.full(w.shape, np.nan), "t_s_s": np.full(w.shape, np.inf),
            "v_d_m_s": np.zeros(w.shape), "t_c_s": w / v, "below_molecule": 0, "above_sound": 0,
            "held_by_surfactant": 0, "phi": np.ones(w.shape), "w_m": w, "dry_share_of_patch_area": 0.0,
-           "dry_share": 0.0, "drained_share": 1.0}
+           "dry_share": 0.0, "drained_share": 1.0, "sealed_share": 0.0}
     if w.size == 0:
         return out
     a = 0.5 * w
@@ -573,6 +574,10 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
         drained = np.asarray(drainage(v, patches, band_modulus), float)
         out["drained_share"] = float((real * drained[j]).sum() / real.sum()) if real.sum() > 0 else 0.0
         f = f * drained[j]
+        sealed_of = getattr(drainage, "sealed", None)  # which patches' texture percolates (point 9)
+        if sealed_of is not None and real.sum() > 0:
+            sealed = np.asarray(sealed_of(v, patches, band_modulus), bool)
+            out["sealed_share"] = float(real[sealed[j]].sum() / real.sum())
 
     def patches_with(mask):
         return int(np.count_nonzero(np.bincount(j[mask], minlength=w.size)))
@@ -629,6 +634,9 @@ def alpha_curve(speeds, patch_sets: list[PatchSet], liquid: Liquid, modulus_of, 
                      "dry_share": (1 - weight) * a["dry_share"] + weight * b["dry_share"],
                      # the share of the dry contact formed once the texture drained (point 9; 1 without it)
                      "drained_share": (1 - weight) * a["drained_share"] + weight * b["drained_share"],
+                     # the share of the real contact in patches whose texture percolates and seals pools
+                     # (point 9; 0 without drainage): what makes the granite's drained share rise with speed
+                     "sealed_share": (1 - weight) * a["sealed_share"] + weight * b["sealed_share"],
                      "work_ratio": liquid.work_ratio,
                      "patches": int(near["t_c_s"].size),
                      "micro_contact_share": float((near["phi"] * near["w_m"]).sum() / near["w_m"].sum())

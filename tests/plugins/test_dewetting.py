@@ -315,3 +315,41 @@ def test_squeeze_out_rough_drainage_takes_the_drained_share_under_the_block():
     assert "block_width / 2" in r.data["drainage"]
     # the model named in the prediction's alpha_source says the drainage is in it (and only then)
     assert "Lorenz & Persson" in r.data["model_name"] and "Lorenz & Persson" not in run(**common).data["model_name"]
+
+
+def test_squeeze_out_rough_drainage_says_the_sealed_share_of_the_real_contact():
+    import pandas as pd
+    from scipy.special import erf, erfinv
+
+    # two patches on the measured band of the test above (E* = 10 MPa): 100 um at 5 MPa and 200 um at 1 MPa
+    x = np.arange(2000) * 1e-6
+    p = np.where(x < 100e-6 - 1e-12, 5e6, np.where((x > 500e-6) & (x < 700e-6 - 1e-12), 1e6, 0.0))
+    hys = Result(data={"speeds_m_s": [1e-7], "substrate_scales": ["profile:p"]},
+                 tables={"contact_pressure": pd.DataFrame({"x_m": x, "pressure_Pa_v=1e-07": p})},
+                 info={"step": "hysteresis"})
+    spreading = Result(data={"systems": [{"liquid": "water", "spreading_coefficient_mN_m": -41.88}]})
+    common = dict(results={"spreading": spreading, "hysteresis": hys, "roughness": _roughness_power_law()},
+                  storage_modulus=7.5e6, speeds=[1e-7], points_per_decade=0)
+    row = run(drainage="rough", block_length=15.2e-3, block_width=15.2e-3, **common).data["points"][0]
+    # truth by hand: Persson's contact share P = erf(sqrt(2) p / (E* s)) of each patch; the texture percolates
+    # where P reaches 0.42 (Persson et al. 2012), i.e. above p_seal = erfinv(0.42) E* s / sqrt(2) = 2.7 MPa:
+    # the 5 MPa patch keeps sealed pools, the 1 MPa patch is open
+    qs, q1 = 2 * math.pi / 50e-6, 2 * math.pi / 0.5e-6
+    s = math.sqrt(2e-3 / (math.pi * 0.4) * (q1 ** 0.4 - qs ** 0.4))
+    P_hi, P_lo = erf(math.sqrt(2) * 5e6 / (10e6 * s)), erf(math.sqrt(2) * 1e6 / (10e6 * s))
+    assert erfinv(0.42) * 10e6 * s / math.sqrt(2) == pytest.approx(2.7e6, rel=0.02)
+    real_hi, real_lo = 100e-6 * P_hi, 200e-6 * P_lo
+    assert row["sealed_share"] == pytest.approx(real_hi / (real_hi + real_lo), rel=3e-3)
+    # 1.5e5 s under the block: the open patch drains to its dry contact, the sealed one at most to the share
+    # where its contact percolates, 0.42 / P (the pools carry the rest of its load; the last of it forms ever
+    # more slowly as the critical constriction closes, so after a finite time it is below that bound)
+    from labfric.models import squeeze_rough as sr
+
+    face = sr.self_affine_band(0.8, 2e-3, 50e-6, 0.5e-6, 10e6)
+    # (the drainage's 3-D band, its 2-D spectrum made from the line spectrum, touches 3 % more than the line
+    # scan's erf at P = 0.7; they agree at light load)
+    assert sr.drain(face, math.sqrt(2) * 5e6, 1e-3, 50e-6).final_share == pytest.approx(0.42 / P_hi, rel=0.04)
+    bound = (real_lo + real_hi * 0.42 / P_hi) / (real_hi + real_lo)
+    assert real_lo / (real_hi + real_lo) < row["drained_share"] < bound
+    # without drainage nothing is sealed
+    assert run(**common).data["points"][0]["sealed_share"] == 0.0
