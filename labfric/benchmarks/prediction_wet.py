@@ -7,7 +7,9 @@ adhesion, friction_prediction; 30-60 s from an empty store) once; with --quick o
 multi-indenter's. Targets: an alpha curve (13 speeds, 3 lubricants) in < 50 ms; the issue's
 done-when figures: water RMS relative error of the predicted friction < 15 % per substrate,
 alpha(0.1 m/s) < alpha(0.1 mm/s) / 2 on the multi-indenter, a flatter fall on granite (its ratio
-alpha(0.1 m/s) / alpha(0.1 mm/s) above the multi-indenter's), water + soap within 10 %.
+alpha(0.1 m/s) / alpha(0.1 mm/s) above the multi-indenter's) that still falls (alpha(0.1 m/s) <
+alpha(0.1 mm/s), the thesis' "flatter trend"), water + soap within 10 %. A note per substrate gives
+the texture's drained share and the real contact in sealed patches at the ends of the speed range.
 """
 
 from __future__ import annotations
@@ -39,6 +41,31 @@ def _curve_time(result_hys, result_dew, quick: bool, step_params: dict | None = 
     _, first = timed(lambda: ANALYSIS.function(inputs, params), repeat=1)
     _, seconds = timed(lambda: ANALYSIS.function(inputs, params), repeat=3 if quick else 10)
     return seconds, first
+
+
+def _held_modulus_note(result_hys, result_dew, step_params: dict | None, rows: list) -> str:
+    """Granite's drained share with the band's E* held at its value at the slowest and at the fastest
+    speed (``storage_modulus`` = E* (1 - nu^2): then E' is the same at every frequency), the same
+    patches: what separates the band's stiffening from contact time against drain time (issue 18,
+    point 2; squeeze_out docstring point 7)."""
+    from labfric.analysis import Inputs
+    from labfric.plugins.dewetting import ANALYSIS
+
+    speeds = [1e-4, 1e-3, 1e-2, 1e-1]
+    parts = []
+    for row in (rows[0], rows[-1]):
+        E = row.get("band_modulus_Pa")
+        if not E:
+            return "granite: no self-affine band (band_modulus_Pa), no held-modulus comparison"
+        params = ANALYSIS.resolve_parameters({**(step_params or {}), "speeds": speeds, "liquid": "water",
+                                              "storage_modulus": E * (1.0 - 0.5 ** 2), "poisson": 0.5})
+        held = ANALYSIS.function(Inputs(results={"hysteresis": result_hys, **result_dew}), params)
+        points = held.data["points"]
+        nearest = [min(points, key=lambda r: abs(math.log(r["speed_m_s"] / v))) for v in speeds]
+        parts.append(f"E* held at {E / 1e6:.3g} MPa (its value at {row['speed_m_s']:.3g} m/s): "
+                     + ", ".join(f"{r['drained_share']:.3f}" for r in nearest))
+    return ("granite, water: drained share at 0.1, 1, 10, 100 mm/s with the band's E* held, the same patches: "
+            + "; ".join(parts))
 
 
 def run(quick: bool = False) -> list[Table]:
@@ -91,12 +118,22 @@ def run(quick: bool = False) -> list[Table]:
             table.target(f"{name}: alpha curves of 3 lubricants < 50 ms", ms < 50, f"{ms:.1f} ms")
             water = np.asarray(dew.data["alpha_predicted"]["water"], float)
             falls[name] = (float(water[0]), float(water[-1]))
+            rows = [r for r in dew.data["points"] if r["liquid"] == "water"]
+            if name == "granite":
+                table.notes.append(_held_modulus_note(res[hys_step], extras, step_params, rows))
+            # what the texture's drainage does at the ends (issue 18, point 2: granite's rise with speed)
+            table.notes.append(f"{name}, water: drained share {rows[0]['drained_share']:.3f} -> "
+                               f"{rows[-1]['drained_share']:.3f}, real contact in sealed patches "
+                               f"{rows[0].get('sealed_share', 0.0):.3f} -> {rows[-1].get('sealed_share', 0.0):.3f} "
+                               f"from {rows[0]['speed_m_s']:.3g} to {rows[-1]['speed_m_s']:.3g} m/s")
         if len(falls) == 2:
             (m0, m1), (g0, g1) = falls["multi_indenter"], falls["granite"]
             flatter = g1 / g0 > m1 / m0 if g0 > 0 and m0 > 0 else False
             table.target("granite flatter: alpha(0.1 m/s) / alpha(0.1 mm/s) above the multi-indenter's", flatter,
                          f"{g1 / g0 if g0 else float('nan'):.2f} vs {m1 / m0 if m0 else float('nan'):.2f} "
                          f"(falls by {g0 - g1:.3f} vs {m0 - m1:.3f})")
+            # the thesis' granite is flatter AND falls ("a flatter trend"; the squeeze-out time shortens)
+            table.target("granite falls: alpha(0.1 m/s) < alpha(0.1 mm/s)", g1 < g0, f"{g1:.3f} vs {g0:.3f}")
     table.notes.append("alpha_* from the dewetting step (13 speeds); rms_mu_rel_error from friction_prediction "
                        "(alpha_source = predicted) against the generated wet runs; curve_ms the best of 3 (10 in "
                        "full) calls of the step, first_curve_ms one call after emptying squeeze_rough's drain and "

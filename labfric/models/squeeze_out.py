@@ -159,30 +159,55 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    8's work ratio (0.478) alpha is 0.479, 0.476, 0.416, 0.069 and 0.389, 0.407, 0.459, 0.478, against
    the synthetic truth's 0.35, 0.33, 0.25, 0.10 and 0.33, 0.31, 0.27, 0.20 (water RMS relative error
    of the friction 38.6 % / 58.0 %; 38.8 % / 66.8 % without point 9; 57 % / 67 % before the strip
-   factor of point 1 was corrected from 2 to 4). Two gaps remain. The level: 0.35 / 0.478 = 0.73 of the real contact
-   dry after seconds (0.65-0.71 on granite) would need liquid that cannot leave on ~30 % of the dry
-   contact at every speed: point 9 seals pools only where the contact percolates (on granite its
-   highest-pressure patches: 19 % of the dry contact stays wet at 0.1 mm/s, none at 0.1 m/s), and the
-   multi-indenter's grooves are open along their crests (Persson et al., Eur. Phys. J. E 35 (2012)
-   5: the contact percolates near A/A0 = 0.42; its micro contact shares are 0.26-0.39). The fall with speed: the truth's alpha at 0.1 m/s
-   is 0.29 (multi-indenter) and 0.6 (granite) of its 0.1 mm/s value, the model's 0.14 and 1.23: on
-   the multi-indenter the rupture times of point 5c give a fall that is too steep and too late (it
-   starts above 10 mm/s), on granite the drainage runs the wrong way, since the stiffening rubber
-   opens the channels faster than the shorter time under the block closes them. A fall spread over
-   three decades needs drain times spread from ms to about 0.1 s on most of the contact, which
-   neither Reynolds' film of the micro contacts nor Lorenz & Persson's drainage through the
-   texture gives on these inputs. Candidates not built, each needing more than the inputs give:
-   liquid sealed by the contact's own closing edge (the adhesive S < 0 case: the dimple of Roberts &
-   Tabor, Proc. R. Soc. A 325 (1971) 323, puddles trapped when the rim dewets first, evacuation
-   orders of magnitude slower than for S > 0), whose trapped share needs the approach history and
-   the rubber's nano roughness; the rubber's own roughness (its filler texture, not measured) as
-   the channels of the multi-indenter's micro contacts; dry contact enlarged by adhesion at the
-   finest scales (the energy to flatten the granite band's finest decade, 5-0.5 um, is about
-   0.24 J/m^2, of the order of a dry work of adhesion, so the dry run may touch more than P there,
-   the wet run, with W_wet, less; on the multi-indenter's wave it is 10 J/m^2, no); adsorbed water
-   in the dry patches lowering tau_s (a wet shear strength, not measured). Earlier versions
-   (dewetting v5) divided the dry area by the patches' whole area and matched the truth's level
-   (0.395 / 0.322 at 0.1 mm/s) through the micro contact share, counted twice.
+   factor of point 1 was corrected from 2 to 4). Two gaps remain.
+   The level. At long contact times alpha is the work ratio times (1 - the trapped share): 0.35 / 0.478
+   = 0.73 of the real contact dry after seconds (0.65-0.71 on granite) needs ~30 % of it kept wet at
+   every speed, or W_dry near 41.9 / 0.35 = 120 mN/m instead of 87.5 (point 8: gamma_F is the weak
+   input; nothing here picks it). Persson et al. (Eur. Phys. J. E 35 (2012) 5) trap liquid only where
+   the contact percolates (A/A0 >= 0.42, sealed pools). On the multi-indenter that cannot set a level
+   over the decades whatever the micro texture's orientation: along the patch (point 5c) the micro
+   contact share reaches 0.44 at 0.1 mm/s (half the real contact above 0.42), 0.417 at 1 mm/s and 0.30
+   at 0.1 m/s, so pools could seal (were the texture isotropic) only at the slowest speed; its grooves
+   are open along the crests anyway. The micro contact share cannot bound the dry share either: it is
+   part of the dry run's contact too (point 6), and a bound by it would count it twice. On granite the
+   sealed pools hold 19 % of the dry contact wet at 0.1 mm/s. The thesis' H-CB80 observation (more dry
+   patches than H-CB40 below 10 mm/s, from its lower real contact and higher local pressure) points the
+   same way as the percolation (a stiffer rubber touches less, seals fewer pools, dries more), and
+   against "every contact dries at long times" (which gives the same dry share for every compound): a
+   trapped share on the multi-indenter that the stated topography does not give.
+   The fall with speed: the truth's alpha at 0.1 m/s is 0.29 (multi-indenter) and 0.6 (granite) of its
+   0.1 mm/s value, the model's 0.14 and 1.23. On the multi-indenter the rupture times of point 5c give
+   a fall that is too steep and too late (it starts above 10 mm/s). Granite's rise is the drainage
+   alone (its dry share equals its drained share at every speed: every micro contact ruptures in
+   ns-us), and within the drainage it is the percolation: the real contact in patches whose texture
+   seals pools (column ``sealed_share``) is 0.25, 0.14, 0.013, 0 at 0.1, 1, 10, 100 mm/s, and the open
+   patches near the threshold drain slowly (their drained share 0.89 at 0.1 mm/s, 1.00 at 0.1 m/s).
+   What moves it is the band's E*, 12.5, 16.6, 31.5, 86.4 MPa at those speeds (the rubber stiffening at
+   the band's frequencies q v / 2 pi): the same patches at each speed with E* held at its 0.1 m/s value
+   drain to 1.00 at every speed, held at its 0.1 mm/s value to 0.81, 0.72, 0.59, 0.44, falling (the
+   shorter time under the block, point 9; ``labfric bench prediction`` prints both in its notes). So
+   contact time against drain time alone would fall; the stiffening (softer rubber at low speed touches
+   more, crosses the percolation threshold) turns it into a rise. That is the contact mechanics the dry
+   run has too, not an artefact of the patch mean: deciding the percolation per pressure sample instead
+   of per patch seals more at low speed (half the real contact at 0.1 mm/s, 0.37 at 1 mm/s, 0.09 at 10
+   mm/s), alpha about 0.35, 0.37, 0.43, 0.47, a steeper rise (water RMS about 52 %, not built: the
+   per-patch mean-field drainage would be applied to pressure samples it does not describe). The
+   sliding rubber's Couette flux through the open band does not shorten the drain time in Lorenz &
+   Persson's mean field (it enters and leaves a patch alike, u(t) is the patch's), so the time stays
+   the texture's under the block. A fall spread over three decades needs drain times spread from ms to
+   about 0.1 s on most of the contact, which neither Reynolds' film of the micro contacts nor Lorenz &
+   Persson's drainage through the texture gives on these inputs. Candidates not built, each needing
+   more than the inputs give: liquid sealed by the contact's own closing edge (the adhesive S < 0 case:
+   the dimple of Roberts & Tabor, Proc. R. Soc. A 325 (1971) 323, puddles trapped when the rim dewets
+   first, evacuation orders of magnitude slower than for S > 0), whose trapped share needs the approach
+   history and the rubber's nano roughness; the rubber's own roughness (its filler texture, not
+   measured) as the channels of the multi-indenter's micro contacts; dry contact enlarged by adhesion
+   at the finest scales (the energy to flatten the granite band's finest decade, 5-0.5 um, is about
+   0.24 J/m^2, of the order of a dry work of adhesion, so the dry run may touch more than P there, the
+   wet run, with W_wet, less; on the multi-indenter's wave it is 10 J/m^2, no); adsorbed water in the
+   dry patches lowering tau_s (a wet shear strength, not measured). Earlier versions (dewetting v5)
+   divided the dry area by the patches' whole area and matched the truth's level (0.395 / 0.322 at 0.1
+   mm/s) through the micro contact share, counted twice.
 
 8. Work of separation in the liquid (``Liquid.work_ratio``). Eq. 40's shear strength has the form
    of a bond / viscoelastic-crack picture of adhesive friction: the energy is dissipated where the
@@ -638,6 +663,8 @@ def alpha_curve(speeds, patch_sets: list[PatchSet], liquid: Liquid, modulus_of, 
                      # (point 9; 0 without drainage): what makes the granite's drained share rise with speed
                      "sealed_share": (1 - weight) * a["sealed_share"] + weight * b["sealed_share"],
                      "work_ratio": liquid.work_ratio,
+                     # the self-affine band's E* at this speed (point 5b; None without a band)
+                     "band_modulus_Pa": E_band,
                      "patches": int(near["t_c_s"].size),
                      "micro_contact_share": float((near["phi"] * near["w_m"]).sum() / near["w_m"].sum())
                      if near["w_m"].size else None,
