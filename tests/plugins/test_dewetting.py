@@ -331,6 +331,7 @@ def test_squeeze_out_rough_drainage_says_the_sealed_share_of_the_real_contact():
     common = dict(results={"spreading": spreading, "hysteresis": hys, "roughness": _roughness_power_law()},
                   storage_modulus=7.5e6, speeds=[1e-7], points_per_decade=0)
     row = run(drainage="rough", block_length=15.2e-3, block_width=15.2e-3, **common).data["points"][0]
+    assert row["band_modulus_Pa"] == pytest.approx(7.5e6 / (1 - 0.5 ** 2), rel=1e-12)  # E* = E' / (1 - nu^2)
     # truth by hand: Persson's contact share P = erf(sqrt(2) p / (E* s)) of each patch; the texture percolates
     # where P reaches 0.42 (Persson et al. 2012), i.e. above p_seal = erfinv(0.42) E* s / sqrt(2) = 2.7 MPa:
     # the 5 MPa patch keeps sealed pools, the 1 MPa patch is open
@@ -351,5 +352,7 @@ def test_squeeze_out_rough_drainage_says_the_sealed_share_of_the_real_contact():
     assert sr.drain(face, math.sqrt(2) * 5e6, 1e-3, 50e-6).final_share == pytest.approx(0.42 / P_hi, rel=0.04)
     bound = (real_lo + real_hi * 0.42 / P_hi) / (real_hi + real_lo)
     assert real_lo / (real_hi + real_lo) < row["drained_share"] < bound
-    # without drainage nothing is sealed
+    # without drainage nothing is sealed; without a band there is no band modulus
     assert run(**common).data["points"][0]["sealed_share"] == 0.0
+    assert run(results=common["results"] | {"hysteresis": _hysteresis_with_one_patch()}, storage_modulus=8e6,
+               points_per_decade=0).data["points"][0]["band_modulus_Pa"] is None
