@@ -40,6 +40,12 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
     keys: list[dict[str, str]] = [{} for _ in runs]
     done: set[tuple[int, str]] = set()
     running: dict[str, tuple[Any, list[tuple[int, Any]]]] = {}
+    # a pool's ready jobs wait here for a free core and go most critical first (start_most_critical)
+    ready: dict[str, tuple[Any, Any, list[tuple[int, Any]]]] = {}
+    chain = critical_chains(runs) if executor.workers > 1 else {}
+    # a pool's finished results go to the store after the next jobs have started (the workers
+    # compute while this process writes; 20 ms a step on the demo); a serial run stores at once
+    writes: list | None = [] if executor.workers > 1 else None
 
     def where(i: int, s) -> str:
         """The step as the progress lines name it: with its variant in a sweep."""
@@ -55,14 +61,14 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
             answer = Answer(False, error=f"the worker computing it was lost: {type(exc).__name__}: {exc}")
         for n, (i, s) in enumerate(waiters):
             _, scene, outcome = runs[i]
-            _finish_step(store, s, scene, outcome, answer, store_it=n == 0)
+            _finish_step(store, s, scene, outcome, answer, store_it=n == 0, writes=writes)
             keys[i][s.name] = s.key
             done.add((i, s.name))
             outcome.seconds[s.name] = answer.seconds
             bar.finished(where(i, s), outcome.status.get(s.name, ""), answer.seconds)
 
     try:
-        while pending or running:
+        while pending or running or ready:
             progressed = True
             while progressed:
                 progressed, waiting = False, []
@@ -71,8 +77,8 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
                         waiting.append((i, s))
                         continue
                     progressed = True
-                    if s.key in running:  # the same computation for another variant
-                        running[s.key][1].append((i, s))
+                    if s.key in running or s.key in ready:  # the same computation for another variant
+                        (running.get(s.key) or ready[s.key])[-1].append((i, s))
                         continue
                     _, scene, outcome = runs[i]
                     bar.step(where(i, s))
@@ -82,27 +88,92 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
                         done.add((i, s.name))
                         outcome.seconds[s.name] = 0.0
                         bar.finished(where(i, s), outcome.status.get(s.name, ""), 0.0)
-                    else:
+                    elif executor.workers == 1:
                         say = functools.partial(bar.say, where=where(i, s))
                         running[s.key] = (executor.submit(job, say=say), [(i, s)])
-                        if executor.workers == 1:
-                            # computed already, in this process: store it before the next step
-                            # starts, so that a run killed at any point keeps what it finished
-                            collect(s.key)
+                        # computed already, in this process: store it before the next step
+                        # starts, so that a run killed at any point keeps what it finished
+                        collect(s.key)
+                    else:
+                        ready[s.key] = (job, functools.partial(bar.say, where=where(i, s)), [(i, s)])
                 pending = waiting
+            for key in start_most_critical(ready, running, chain, executor.workers):
+                job, say, waiters = ready.pop(key)
+                running[key] = (executor.submit(job, say=say), waiters)
+            while writes:
+                writes.pop(0)()
             if not running:
                 continue
-            if when_idle is not None and executor.workers > 1 and len(running) < executor.workers:
+            if when_idle is not None and executor.workers > 1 and cores_busy(running) < executor.workers:
                 when_idle()  # in this (the main) thread: a thread importing while a pool forks could deadlock
                 when_idle = None
             by_future = {id(future): key for key, (future, _) in running.items()}
             for future in executor.wait_any([future for future, _ in running.values()]):
                 collect(by_future[id(future)])
     finally:
+        while writes:  # a run stopped by an error keeps what it finished
+            writes.pop(0)()
         executor.close()
     for plan, _, outcome in runs:
         _in_plan_order(plan, outcome)
     return keys
+
+
+#: what a step is expected to cost in the critical-path rule, in units of an ordinary step: one
+#: that runs its own pool of workers (``params.workers`` > 1: the hysteresis ladder on a measured
+#: profile) is a long one, its author asked for the cores (the demo's hysteresis_granite: 3.7 s
+#: against 0.1-1.7 s for the others). The store records no seconds per step name that a new key
+#: could look up, so the cost is declared, not measured.
+POOL_STEP_COST = 10.0
+
+
+def step_cores(s) -> int:
+    """The cores a step keeps busy while it computes: its own pool's workers, else one."""
+    params = getattr(s, "params", None) or {}
+    try:
+        return max(1, int(params.get("workers") or 1))
+    except (TypeError, ValueError):
+        return 1
+
+
+def critical_chains(runs: list[tuple[Plan, Any, Outcome]]) -> dict[tuple[int, str], float]:
+    """Per step (plan index, name): the expected cost of the longest chain of steps that starts
+    with it (its own cost, ``POOL_STEP_COST`` for a step with its own pool, 1 otherwise, plus
+    the longest chain among the steps that wait for it). The steps are in dependency order in
+    each plan, so one pass from the end suffices."""
+    chains: dict[tuple[int, str], float] = {}
+    for i, (plan, _, _) in enumerate(runs):
+        after: dict[str, float] = {}  # per step: the longest chain among the steps waiting for it
+        for s in reversed(plan.steps):
+            own = POOL_STEP_COST if step_cores(s) > 1 else 1.0
+            chains[(i, s.name)] = own + after.get(s.name, 0.0)
+            for d in _deps(s):
+                after[d] = max(after.get(d, 0.0), chains[(i, s.name)])
+    return chains
+
+
+def cores_busy(running: dict) -> int:
+    """The cores the running computations keep busy (a step with its own pool counts its workers)."""
+    return sum(max(step_cores(s) for _, s in waiters) for _, waiters in running.values())
+
+
+def start_most_critical(ready: dict, running: dict, chains: dict, workers: int) -> list[str]:
+    """Which of the ``ready`` jobs (key -> (job, say, waiters)) to start now on a pool of
+    ``workers``: the longest expected chain first (``critical_chains``), while a core is free.
+    All ready jobs used to go to the pool at once in plan order, and a pool takes them first in
+    first out: a step on the critical path that became ready later (the demo's prony, after
+    mastering) waited behind the shorter steps queued before it. A step with its own pool starts
+    as soon as one core is free and, while it computes, counts as its workers, so that nothing else
+    starts beside it (its pool and a third process on 2 cores made the demo's granite step 5.1 s
+    against 3.7 s alone). Ties keep the order the steps became ready in (the plan's)."""
+    order = sorted(ready, key=lambda key: -max(chains.get((i, s.name), 1.0) for i, s in ready[key][2]))
+    busy, start = cores_busy(running), []
+    for key in order:
+        if busy >= workers:
+            break
+        start.append(key)
+        busy += max(step_cores(s) for _, s in ready[key][2])
+    return start
 
 
 def _in_plan_order(plan: Plan, outcome: Outcome) -> None:
@@ -171,16 +242,20 @@ def _step_measurements(s: AnalysisStep, outcome: Outcome) -> list:
             if s.analysis.accepts(m.kind)]
 
 
-def _finish_step(store, s, scene, outcome: Outcome, answer, store_it: bool = True) -> None:
+def _finish_step(store, s, scene, outcome: Outcome, answer, store_it: bool = True, writes: list | None = None) -> None:
     """Record a computed step (storing it once, for the first plan that asked for it; another
-    variant's identical step reuses the stored result, as a later run would)."""
+    variant's identical step reuses the stored result, as a later run would). ``writes``: where
+    the store writes go to be made later (``execute_plans``), None: made now."""
+    def later(write, *args) -> None:
+        writes.append(functools.partial(write, *args)) if writes is not None else write(*args)
+
     if not answer.ok:
         outcome.set_status(s.name, "failed", answer.error)
         return
     if isinstance(s, ReadStep):
         _label(answer.value, s.condition)
         if store_it:
-            store.put_measurements(s.key, s.name, s.reader, s.reader_version, answer.value)
+            later(store.put_measurements, s.key, s.name, s.reader, s.reader_version, answer.value)
         outcome.measurements[s.input_id] = answer.value
         outcome.set_status(s.name, "executed" if store_it else "cached")
         return
@@ -191,6 +266,6 @@ def _finish_step(store, s, scene, outcome: Outcome, answer, store_it: bool = Tru
         # what it was given, which is what its key covers (kept under the name the runs before
         # declared reads used, so stored results read the same)
         result.info["used_results"] = sorted(s.upstream)
-        store.put_result(s.key, s.name, s.analysis.name, s.analysis.version, result)
+        later(store.put_result, s.key, s.name, s.analysis.name, s.analysis.version, result)
     outcome.results[s.name] = result
     outcome.set_status(s.name, "executed" if store_it else "cached")
