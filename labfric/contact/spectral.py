@@ -597,33 +597,44 @@ def on_grid(state: SteadyContact, profile, n: int) -> SteadyContact:
                    surface_m=_periodic_linear(np.asarray(state.surface_m), n))
 
 
-def _solve_speeds(profile, block, pressure, speeds, n, tol, workers=1, pool=None, previous=None):
-    """Every speed on its own (no shared state), in ``pool`` (a concurrent.futures executor) or in
-    a pool of ``workers`` processes made for the call, or one after the other. ``previous``: the
-    states of the rung before (same speeds), whose pressures start this rung's iterations. In a
-    pool the largest jobs go first, so that the pool's last job is a short one: by the previous
-    rung's inner iterations when there is one (the work of a rung follows the one before: on the
-    demo's granite the fastest speed, whose loss angle is largest, takes as much as the three
-    others together), else the slowest speeds first (their contacts are the widest)."""
-    starts = [None] * len(speeds) if previous is None else [_refined(s, n) for s in previous]
-    jobs = [(profile, block, pressure, v, n, tol, p) for v, p in zip(speeds, starts)]
-    if len(jobs) > 1 and (pool is not None or (workers and workers > 1)):
-        if previous is None:
-            order = sorted(range(len(jobs)), key=lambda i: abs(speeds[i]))
-        else:
-            order = sorted(range(len(jobs)), key=lambda i: -previous[i].inner_iterations)
-        if pool is not None:
-            done = list(pool.map(_solve_one, [jobs[i] for i in order]))
-        else:
-            from labfric.processes import worker_pool
+def _run_ladders(first: list, solve_next, pool, workers: int = 1, progress_rung=None) -> None:
+    """Every speed up its own ladder, each rung of a speed as soon as its rung before is done (no
+    rung waits for the other speeds': on the demo's granite the last rung of 0.1 m/s took 1.6 s
+    while the other worker finished the three other speeds in 1.4 s and then waited, at every rung).
+    ``first``: one job per speed (args of ``_solve_one``); ``solve_next(i, state)`` records speed
+    i's state and returns its next job or None. With a ``pool`` at most ``workers`` jobs are in
+    flight: the coarser rungs first (a speed's chain is known only as it climbs: the heaviest
+    speed's first rung must not wait behind another's later ones), among the jobs of one rung the
+    heaviest first, by the inner iterations times the points of the speed's rung before (the work
+    of a rung follows the one before: on the demo's granite 0.1 m/s, whose loss angle is largest,
+    takes as much as the three other speeds together), the slowest speeds first at the first rung
+    (their contacts are the widest). Without a pool the jobs run here, one after the other, in the
+    same order."""
+    import heapq
 
-            with worker_pool(min(workers, len(jobs))) as own:
-                done = list(own.map(_solve_one, [jobs[i] for i in order]))
-        out = [None] * len(jobs)
-        for i, state in zip(order, done):
-            out[i] = state
-        return out
-    return [_solve_one(j) for j in jobs]
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    queue = [(job[4], abs(job[3]), i, job) for i, job in enumerate(first)]  # (points, weight, speed, job)
+    heapq.heapify(queue)
+    flying: dict = {}  # future -> speed
+    while queue or flying:
+        if pool is None:
+            _, _, i, job = heapq.heappop(queue)
+            if progress_rung is not None:
+                progress_rung(job[4])
+            finished = [(i, _solve_one(job))]
+        else:
+            while queue and len(flying) < workers:
+                _, _, i, job = heapq.heappop(queue)
+                if progress_rung is not None:
+                    progress_rung(job[4])
+                flying[pool.submit(_solve_one, job)] = i
+            done, _ = wait(list(flying), return_when=FIRST_COMPLETED)
+            finished = [(flying.pop(f), f.result()) for f in done]
+        for i, state in finished:
+            job = solve_next(i, state)
+            if job is not None:
+                heapq.heappush(queue, (job[4], -float(state.inner_iterations) * state.x_m.size, i, job))
 
 
 def default_start_resolution(profile) -> int:
@@ -732,70 +743,81 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
     t0 = time.perf_counter()
     speeds = [float(v) for v in speeds]
     solver_tol = solver_tol if solver_tol is not None else max(1e-9, 1e-3 * tolerance)
-    ladder: list[dict] = []
-    # per speed: its states up the ladder (the last three give its estimates)
+    # per speed: its states up the ladder (the last three give its estimates), the estimate after
+    # each of its rungs and when each rung ran (for the ladder's record)
     history: list[list[SteadyContact]] = [[] for _ in speeds]
     estimate: list[float] = [math.inf] * len(speeds)
     area: list[float] = [math.inf] * len(speeds)
     richardson: list[bool] = [False] * len(speeds)  # the speed's last estimate is richardson_estimate's
-    active = list(range(len(speeds)))
+    after: list[list[tuple[float, float]]] = [[] for _ in speeds]   # (mu estimate, area estimate)
+    spans: dict[int, list[float]] = {}   # resolution -> [first start, last end] of its solves
+    if resolution is not None:
+        n = int(resolution)
+        rungs = (max(4, n // 4), max(8, n // 2), n)
+    else:
+        start = default_start_resolution(profile)
+        rungs = tuple(start << k for k in range(max(3, (max_resolution // start).bit_length())))
+        rungs = rungs[:3] + tuple(m for m in rungs[3:] if m <= max_resolution)
+    started: set[int] = set()
+    stopped: set[int] = set()
 
-    pool = None
-    if workers and workers > 1 and len(speeds) > 1:
+    def announce(n):
+        """progress hears of each resolution when its first solve starts."""
+        spans.setdefault(n, [time.perf_counter() - t0, 0.0])
+        if progress is not None and n not in started:
+            started.add(n)
+            known = [a[-1][0] for a in after] if all(len(a) >= 3 for a in after) else []
+            progress(f"spectral rung {rungs.index(n) + 1}: {n} points per period, {len(speeds) - len(stopped)} "
+                     "speed(s)" + (f" (estimate so far {max(known):.2g})" if known else ""))
+
+    def solve_next(i, state):
+        """Record speed i's new rung; its next job, or None when its estimate meets the tolerance."""
+        history[i].append(state)
+        n = state.x_m.size
+        spans[n][1] = time.perf_counter() - t0
+        if len(history[i]) >= 3:
+            fine, middle, coarse = ([h] for h in history[i][-1:-4:-1])
+            estimate[i] = error_estimates(fine, middle, coarse, "mu")[0]
+            area[i] = error_estimates(fine, middle, coarse, "contact_fraction")[0]
+        # four rungs in the asymptotic range, on a resolved contact: the geometric tail. Not on an
+        # unresolved one: its patches of a few points are still to be resolved by later rungs,
+        # which can change the order (the demo granite at 0.1 m/s: 2.2 % of the load on such
+        # patches at 32768 points, rung ratios 5.9, 5.1, 7.2 up to 65536, then 1.7)
+        resolved = state.unresolved_load_fraction <= UNRESOLVED_LOAD_LIMIT
+        tail = None if state.speed_m_s == 0.0 or not resolved else \
+            richardson_estimate([h.mu for h in history[i]], state.mu_energy, floor=0.1 * tolerance)
+        richardson[i] = tail is not None
+        if tail is not None:
+            estimate[i] = tail
+        after[i].append((estimate[i], area[i]))
+        k = len(history[i])
+        if k >= len(rungs) or (k >= 3 and _governing([speeds[i]], [estimate[i]], [area[i]])[0] <= tolerance):
+            stopped.add(i)
+            return None
+        return (profile, block, pressure_Pa, speeds[i], rungs[k], solver_tol, _refined(state, rungs[k]))
+
+    first = [(profile, block, pressure_Pa, v, rungs[0], solver_tol, None) for v in speeds]
+    pool, workers = None, min(int(workers or 1), len(speeds))
+    if workers > 1:
         from labfric.processes import worker_pool
 
-        pool = worker_pool(min(workers, len(speeds)))
-
-    def rung(n):
-        t = time.perf_counter()
-        if progress is not None:
-            last = ladder[-1]["max_error_estimate"] if ladder else None
-            progress(f"spectral rung {len(ladder) + 1}: {n} points per period, {len(active)} speed(s)"
-                     + ("" if last is None else f" (estimate so far {last:.2g})"))
-        previous = [history[i][-1] for i in active] if history[active[0]] else None
-        states = _solve_speeds(profile, block, pressure_Pa, [speeds[i] for i in active], n, solver_tol,
-                               pool=pool, previous=previous)
-        for i, state in zip(active, states):
-            history[i].append(state)
-            if len(history[i]) >= 3:
-                fine, middle, coarse = ([h] for h in history[i][-1:-4:-1])
-                estimate[i] = error_estimates(fine, middle, coarse, "mu")[0]
-                area[i] = error_estimates(fine, middle, coarse, "contact_fraction")[0]
-            # four rungs in the asymptotic range, on a resolved contact: the geometric tail. Not
-            # on an unresolved one: its patches of a few points are still to be resolved by later
-            # rungs, which can change the order (the demo granite at 0.1 m/s: 2.2 % of the load on
-            # such patches at 32768 points, rung ratios 5.9, 5.1, 7.2 up to 65536, then 1.7)
-            resolved = state.unresolved_load_fraction <= UNRESOLVED_LOAD_LIMIT
-            tail = None if state.speed_m_s == 0.0 or not resolved else \
-                richardson_estimate([h.mu for h in history[i]], state.mu_energy, floor=0.1 * tolerance)
-            richardson[i] = tail is not None
-            if tail is not None:
-                estimate[i] = tail
-        known = all(len(h) >= 3 for h in history)
-        ladder.append({"resolution": n, "wall_time_s": time.perf_counter() - t, "speeds": len(active),
-                       "max_error_estimate": max(estimate) if known else None,
-                       "max_area_error_estimate": max(area) if known else None})
-
+        pool = worker_pool(workers)
     try:
-        if resolution is not None:
-            n = int(resolution)
-            for m in (max(4, n // 4), max(8, n // 2), n):
-                rung(m)
-        else:
-            n = default_start_resolution(profile)
-            rung(n)
-            rung(2 * n)
-            n *= 4
-            while True:
-                rung(n)
-                governing = _governing(speeds, estimate, area)
-                active = [i for i in active if governing[i] > tolerance]
-                if not active or 2 * n > max_resolution:
-                    break
-                n *= 2
+        _run_ladders(first, solve_next, pool, workers, announce)
     finally:
         if pool is not None:
             pool.shutdown()
+    # the ladder's record per resolution, as one rung of every speed still climbing: its span of
+    # time (rungs of different speeds now overlap), and the largest estimates after it (a speed
+    # that stopped earlier keeps its last)
+    ladder = []
+    for k, m in enumerate(r for r in rungs if r in spans):
+        known = k >= 2
+        ladder.append({"resolution": m, "wall_time_s": spans[m][1] - spans[m][0],
+                       "speeds": sum(1 for h in history if len(h) > k),
+                       "max_error_estimate": max(a[min(k, len(a) - 1)][0] for a in after) if known else None,
+                       "max_area_error_estimate": max(a[min(k, len(a) - 1)][1] for a in after) if known else None})
+    n = max(len(h[-1].x_m) for h in history)
     states = [h[-1] for h in history]
     return HysteresisCurve(speeds, states, n, estimate, area, ladder, tolerance,
                            max(_governing(speeds, estimate, area)) <= tolerance, time.perf_counter() - t0,

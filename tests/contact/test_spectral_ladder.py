@@ -75,3 +75,32 @@ def test_richardson_stop_is_not_taken_on_an_unresolved_contact(monkeypatch):
     monkeypatch.setattr("labfric.contact.spectral.UNRESOLVED_LOAD_LIMIT", 1.0)
     unguarded = solve_curve(profile, block, 0.1e6, [0.1], tolerance=0.01, max_resolution=4096)
     assert unguarded.estimate_kind == ["richardson"] and unguarded.error_estimate[0] < 0.01
+
+
+def test_speeds_climb_their_ladders_without_waiting_for_each_other():
+    """Each speed's rung starts when its own rung before is done (``_run_ladders``), on a pool of
+    2: every speed's state must be exactly that of its own ladder solved by hand (each rung
+    from the rung before's pressure, ``solve_steady_contact``), stopping at the same rung; the
+    ladder's record has every resolution once with the speeds that solved it. 513 samples of the
+    sample granite, H-CB40, 0.1 MPa, speeds whose ladders end at different rungs."""
+    from labfric.contact.spectral import _refined, default_start_resolution
+
+    full = read_profile_file(sample_dir() / "profilometer_gwyddion.txt")
+    x, z, _ = full.sample(full.n_points - 1)
+    profile = MeasuredProfile(x[2300:2813] - x[2300], z[2300:2813], source="granite crop")
+    block = ViscoelasticBlock(PronySeries.from_table18("H-CB40"), poisson=0.5, height_m=10e-3)
+    speeds, tol = [1e-3, 0.01, 0.1], 0.05 * 1e-3   # the ladder's solver_tol at tolerance 0.05
+    curve = solve_curve(profile, block, 0.1e6, speeds, tolerance=0.05, max_resolution=4096, workers=2)
+    resolutions = curve.resolutions
+    assert len(set(resolutions)) > 1          # the speeds stop at different rungs
+    start = default_start_resolution(profile)
+    for i, v in enumerate(speeds):
+        state, n = None, start
+        while n <= resolutions[i]:
+            state = solve_steady_contact(profile, block, 0.1e6, v, n, tol=tol, p_start=_refined(state, n))
+            n *= 2
+        assert state.x_m.size == resolutions[i]
+        assert curve.states[i].mu == state.mu and curve.states[i].inner_iterations == state.inner_iterations
+    assert [r["resolution"] for r in curve.ladder] == [start << k for k in range(len(curve.ladder))]
+    assert [r["speeds"] for r in curve.ladder] == [sum(1 for m in resolutions if m >= r["resolution"])
+                                                    for r in curve.ladder]
