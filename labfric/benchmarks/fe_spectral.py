@@ -20,7 +20,9 @@ Tables:
    size (what the iteration must do) at 16384 (quick) and 65536 points.
 6. (full suite only) The demo's hysteresis_granite step through the runner (its scene, 2 workers):
    step time, CPU, the load average, each speed's points and kind of estimate, the error
-   estimate, against issue 21's before (both rounds).
+   estimate, against issue 21's before (three rounds; mu per speed within the estimate).
+7. (full suite only) The demo's steps (the whole sample scene, no report): the steps phase and
+   the granite step's time inside it, against issue 21's third round.
 """
 
 from __future__ import annotations
@@ -215,6 +217,12 @@ DEMO_GRANITE_BEFORE = {"step_s": 8.7, "cpu_s": 17.4, "estimate": 0.007249}
 #: 65536-point rungs), 0.8 s of dissipation profiles after the pool, error estimate 0.007241
 DEMO_GRANITE_ROUND2_BEFORE = {"step_s": 3.8, "curve_serial_cpu_s": 5.42, "estimate": 0.007241}
 
+#: issue 21, third round (main at 485246c, quiet, load 0.4): the step alone 3.68 s, inside
+#: ``labfric demo`` 5.1 s (4.2-5.4 s), the demo's steps phase 7.6 s; estimate 0.006279 and mu per
+#: speed (0.1, 1, 10, 100 mm/s) as below: what this round must keep (each mu within the estimate)
+DEMO_GRANITE_ROUND3_BEFORE = {"step_s": 3.68, "step_in_demo_s": 5.1, "steps_phase_s": 7.6, "estimate": 0.006279,
+                              "mu": [0.026684478, 0.032361746, 0.055194180, 0.113290199]}
+
 
 def demo_granite_step_table(quick: bool = False) -> Table:
     """The demo's ``hysteresis_granite`` step as the demo runs it: the sample scene with ``--only
@@ -259,7 +267,7 @@ def demo_granite_step_table(quick: bool = False) -> Table:
                   ", ".join(data.get("error_estimate_kind_per_speed", [])),
                   ", ".join(map(str, data["solver"]["inner_iterations"])), data["error_estimate"])
         if best is None or step < best[0]:
-            best = (step, cpu, data["error_estimate"])
+            best = (step, cpu, data["error_estimate"], data["mu_hys"])
     b = DEMO_GRANITE_BEFORE
     table.notes.append(f"issue 21 before: step {b['step_s']} s quiet, serial CPU {b['cpu_s']} s quiet, estimate "
                        f"{b['estimate']}; speed-ups: warm-started sub-problems preconditioned with w^-1, loose "
@@ -272,6 +280,11 @@ def demo_granite_step_table(quick: bool = False) -> Table:
                        "sub-problem's operator made once per solve and rfft(p) carried between outer iterations, "
                        "at least 5 CG iterations per loose sub-problem (FFT work of the curve 7.44 -> 6.59 G), "
                        "0.1 m/s estimated by the Richardson tail of its four settled rungs (0.0072 -> 0.0017)")
+    r3 = DEMO_GRANITE_ROUND3_BEFORE
+    table.notes.append(f"third round before (main at 485246c): step {r3['step_s']} s alone quiet, {r3['step_in_demo_s']} s "
+                       f"in the demo, estimate {r3['estimate']}; then: each speed up its own ladder without waiting "
+                       "for the others' rungs (the same states), and in a run the step alone on the cores "
+                       "(demo_steps_table)")
     table.notes.append("a 4 s step on 2 workers allows at most 8 s of CPU; load_1min: the machine's load "
                        "average when the run ended (the machine is shared: wall time is only meaningful quiet); "
                        "cg_iterations_top_rung: each speed's CG iterations on its last rung, the work figure "
@@ -279,17 +292,74 @@ def demo_granite_step_table(quick: bool = False) -> Table:
     if best is None:
         table.target("the demo's granite step under 4 s (quiet 2-core machine)", False, "the step failed")
         return table
-    step, cpu, estimate = best
+    step, cpu, estimate, mu = best
     table.target("the demo's granite step under 4 s (quiet 2-core machine)", step < 4.0,
                  f"{step:.1f} s, load average {os.getloadavg()[0]:.1f}")
     table.target("CPU of the step under 8 s (2 workers x 4 s)", cpu < 8.0, f"{cpu:.1f} s")
-    table.target(f"error estimate unchanged or better (<= {r2['estimate']})", estimate <= r2["estimate"],
+    table.target(f"error estimate unchanged or better (<= {r3['estimate']})", round(estimate, 6) <= r3["estimate"],
                  f"{estimate:.6f}")
+    moved = max(abs(a / b - 1.0) for a, b in zip(mu, r3["mu"]))
+    table.target("mu per speed within the estimate of the third round's", moved <= r3["estimate"],
+                 f"largest relative change {moved:.2g}")
+    return table
+
+
+def demo_steps_table(quick: bool = False) -> Table:
+    """The sample scene's steps as ``labfric demo`` computes them (every step, the run's default
+    pool of the machine's cores, an empty store; no report): the steps phase, the granite step's
+    time inside it, the CPU of the run's processes, the load. The granite step (2 workers of its
+    own) competes here with the other steps for the cores, which it does not in
+    ``demo_granite_step_table``."""
+    import resource
+    import tempfile
+    import warnings
+    from pathlib import Path
+
+    from labfric.registry import build_registry
+    from labfric.runner import run_scene
+    from labfric.sample import sample_dir
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        reg = build_registry()
+    scene = Path(sample_dir()) / "scene.toml"
+    table = Table("hysteresis spectral: the demo's steps (sample scene, no report, default pool)",
+                  ["run", "steps_s", "granite_step_s", "cpu_s", "load_1min", "max_error_estimate"])
+    best = None
+    for run in range(1 if quick else 2):
+        with tempfile.TemporaryDirectory() as tmp:
+            before = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = time.process_time()
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                outcome = run_scene(reg, scene, out=str(Path(tmp) / "out"), report=False, progress=False)
+            after = resource.getrusage(resource.RUSAGE_CHILDREN)
+            cpu = time.process_time() - cpu + (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+        if "hysteresis_granite" not in outcome.results:
+            table.notes.append(f"run {run + 1}: the granite step failed ({', '.join(outcome.failed)})")
+            continue
+        steps, step = float(outcome.timing["steps_s"]), float(outcome.seconds["hysteresis_granite"])
+        table.add(run + 1, steps, step, cpu, os.getloadavg()[0],
+                  outcome.results["hysteresis_granite"].data["error_estimate"])
+        if best is None or steps < best[0]:
+            best = (steps, step)
+    r3 = DEMO_GRANITE_ROUND3_BEFORE
+    table.notes.append(f"third round before (main at 485246c, quiet): steps {r3['steps_phase_s']} s, the granite step "
+                       f"{r3['step_in_demo_s']} s in them (its two workers beside a third process on 2 cores); then: "
+                       "ready steps start most critical first, a step with its own pool alone on the cores "
+                       "(labfric.run.execute.start_most_critical)")
+    if best is None:
+        table.target("the granite step under 4 s inside the demo's steps (quiet 2-core machine)", False, "failed")
+        return table
+    steps, step = best
+    table.target("the granite step under 4 s inside the demo's steps (quiet 2-core machine)", step < 4.0,
+                 f"{step:.1f} s, load average {os.getloadavg()[0]:.1f}")
+    table.target("the demo's steps under 8 s (quiet 2-core machine)", steps < 8.0, f"{steps:.1f} s")
     return table
 
 
 def run(quick: bool = False) -> list[Table]:
     tables = [ladder_table(quick), full_contact_table(quick), iteration_table(quick), granite_table(quick),
               cg_iteration_table(quick)]
-    # the demo's granite step is 10-20 s of CPU: the full suite only
-    return tables + ([] if quick else [demo_granite_step_table(quick)])
+    # the demo's granite step is 10-20 s of CPU, the demo's steps 15-25 s: the full suite only
+    return tables + ([] if quick else [demo_granite_step_table(quick), demo_steps_table(quick)])
