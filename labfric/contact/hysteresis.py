@@ -299,7 +299,7 @@ def _warnings(notes: list[str]) -> list[str]:
 
 
 def _solve_spectral(p: HysteresisProblem, block, speeds, notes: list[str], t0: float) -> HysteresisSolution:
-    from labfric.contact.spectral import UNRESOLVED_LOAD_LIMIT, on_grid, solve_curve
+    from labfric.contact.spectral import solve_curve
 
     pressure, tolerance, height = p.pressure_Pa, p.tolerance, block.height_m
     for t in p.terms:
@@ -314,8 +314,29 @@ def _solve_spectral(p: HysteresisProblem, block, speeds, notes: list[str], t0: f
         return (lambda message: p.progress(f"scale {k + 1} of {len(groups)}: {message}")) if len(groups) > 1 \
             else p.progress
 
-    curves = [solve_curve(g, block, pressure, speeds, tolerance=tolerance, resolution=p.resolution, workers=p.workers,
-                          progress=scale_progress(k)) for k, g in enumerate(groups)]
+    # one pool for the ladders and the dissipation profiles (a pool costs about 60 ms to make and end)
+    pool = None
+    if p.workers and p.workers > 1 and len(speeds) * len(groups) > 1:
+        from labfric.processes import worker_pool
+
+        pool = worker_pool(min(int(p.workers), len(speeds) * len(groups)))
+    try:
+        curves = [solve_curve(g, block, pressure, speeds, tolerance=tolerance, resolution=p.resolution,
+                              workers=min(int(p.workers), len(speeds)) if pool is not None else 1,
+                              progress=scale_progress(k), pool=pool if len(speeds) > 1 else None)
+                  for k, g in enumerate(groups)]
+        return _spectral_result(p, block, speeds, notes, t0, groups, curves, pool)
+    finally:
+        if pool is not None:
+            pool.shutdown()
+
+
+def _spectral_result(p: HysteresisProblem, block, speeds, notes: list[str], t0: float, groups, curves,
+                     pool) -> HysteresisSolution:
+    """The result keys of the spectral method from its curves (one per scale solved)."""
+    from labfric.contact.spectral import UNRESOLVED_LOAD_LIMIT, on_grid
+
+    pressure, tolerance, height = p.pressure_Pa, p.tolerance, block.height_m
     largest = int(np.argmax([g.period_m for g in groups]))
     main = curves[largest]
 
@@ -403,7 +424,7 @@ def _solve_spectral(p: HysteresisProblem, block, speeds, notes: list[str], t0: f
     if len(curves) > 1:
         data["mu_hys_per_scale"] = [{"scale": g.describe(), "mu_hys": c.mu} for g, c in zip(groups, curves)]
     data["dissipation_profile"] = _spectral_dissipation_profiles(groups, curves, block, speeds, p.depth_points,
-                                                                 workers=p.workers)
+                                                                 workers=p.workers, pool=pool)
     data["dissipation_profile_method"] = (
         "spectral: q(y) = sum_n 2 omega_n Im(s_n : conj e_n), the x-mean loss of each surface harmonic's "
         "plane-strain field (Airy stress function, bonded back), summed over the scales; fit: least squares "
@@ -639,7 +660,8 @@ def _profile_entry(speed: float, depths, q) -> dict:
             "Q0_W_m3": Q0, "a_1_m": a, "r_squared": r2}
 
 
-def _spectral_dissipation_profiles(groups, curves, block, speeds, depth_points: int, workers: int = 1) -> list[dict]:
+def _spectral_dissipation_profiles(groups, curves, block, speeds, depth_points: int, workers: int = 1,
+                                   pool=None) -> list[dict]:
     """Per speed, the x-mean dissipation density q(y) (W/m^3) against the depth below the surface,
     from the harmonic solution (``contact.spectral.dissipation_profile``), summed over the scales
     when they are computed separately, and its exponential fit. The depths are log-spaced from
@@ -650,7 +672,7 @@ def _spectral_dissipation_profiles(groups, curves, block, speeds, depth_points: 
     0.1 mm, where the heat build-up could only place it at half that depth). With ``workers`` > 1
     the states are shared out over a pool (each is independent: on the demo's granite, four states
     of up to 65536 points, 0.35 s of CPU that would otherwise follow the ladder's pool one after
-    the other)."""
+    the other; ``pool``: the ladder's, when the caller has one open)."""
     from labfric.contact.spectral import default_depths, dissipation_profile
 
     period = max(float(g.period_m) for g in groups)
@@ -661,11 +683,13 @@ def _spectral_dissipation_profiles(groups, curves, block, speeds, depth_points: 
         extra = int(math.ceil(density * math.log10(depths[0] / (cell / 10.0))))
         depths = np.concatenate([np.logspace(math.log10(cell / 10.0), math.log10(depths[0]), extra + 1)[:-1], depths])
     states = [c.states[i] for i in range(len(speeds)) for c in curves]
-    if workers and workers > 1 and len(states) > 1:
+    if pool is not None and len(states) > 1:
+        qs = list(pool.map(dissipation_profile, states, [block] * len(states), [depths] * len(states)))
+    elif workers and workers > 1 and len(states) > 1:
         from labfric.processes import worker_pool
 
-        with worker_pool(min(int(workers), len(states))) as pool:
-            qs = list(pool.map(dissipation_profile, states, [block] * len(states), [depths] * len(states)))
+        with worker_pool(min(int(workers), len(states))) as own:
+            qs = list(own.map(dissipation_profile, states, [block] * len(states), [depths] * len(states)))
     else:
         qs = [dissipation_profile(s, block, depths) for s in states]
     out = []

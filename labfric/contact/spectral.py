@@ -724,7 +724,7 @@ def richardson_estimate(mus: Sequence[float], mu_energy: float, floor: float = 0
 def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: Sequence[float],
                 tolerance: float = 0.01, resolution: int | None = None,
                 max_resolution: int = 1 << 17, workers: int = 1,
-                solver_tol: float | None = None, progress=None) -> HysteresisCurve:
+                solver_tol: float | None = None, progress=None, pool=None) -> HysteresisCurve:
     """mu(v) and the contact state at each speed, to a relative ``tolerance`` on mu.
 
     With ``resolution`` None the grid starts at ``default_start_resolution`` and doubles until
@@ -739,7 +739,8 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
     settled into their order, on a resolved contact, has ``richardson_estimate`` (the geometric
     tail, at least the gap to mu from the dissipated power) as its estimate instead
     (``estimate_kind``); a speed can then stop a rung earlier. A given ``resolution`` N is solved with N/4 and N/2
-    once, for the estimates. ``progress(message)``, when given, hears of each rung as it starts."""
+    once, for the estimates. ``progress(message)``, when given, hears of each rung as it starts.
+    ``pool``: a process pool of ``workers`` to use (and leave open) instead of one made here."""
     t0 = time.perf_counter()
     speeds = [float(v) for v in speeds]
     solver_tol = solver_tol if solver_tol is not None else max(1e-9, 1e-3 * tolerance)
@@ -797,16 +798,16 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
         return (profile, block, pressure_Pa, speeds[i], rungs[k], solver_tol, _refined(state, rungs[k]))
 
     first = [(profile, block, pressure_Pa, v, rungs[0], solver_tol, None) for v in speeds]
-    pool, workers = None, min(int(workers or 1), len(speeds))
-    if workers > 1:
+    workers, own = min(int(workers or 1), len(speeds)), None
+    if workers > 1 and pool is None:
         from labfric.processes import worker_pool
 
-        pool = worker_pool(workers)
+        pool = own = worker_pool(workers)
     try:
-        _run_ladders(first, solve_next, pool, workers, announce)
+        _run_ladders(first, solve_next, pool if workers > 1 else None, workers, announce)
     finally:
-        if pool is not None:
-            pool.shutdown()
+        if own is not None:
+            own.shutdown()
     # the ladder's record per resolution, as one rung of every speed still climbing: its span of
     # time (rungs of different speeds now overlap), and the largest estimates after it (a speed
     # that stopped earlier keeps its last)
