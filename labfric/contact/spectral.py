@@ -82,7 +82,10 @@ curve 17.9 -> 9.0 s measured side by side on the same loaded machine, estimate 0
 preconditioner); then FFT work 7.44 -> 6.59 G (n log2 n summed; ``elastic_operator`` made once
 per solve, rfft(p) carried between outer iterations, ``INNER_ITERATION_MIN``), estimate
 0.007241 -> 0.006279 (0.1 m/s now estimated by ``richardson_estimate``: 0.0072 -> 0.0017);
-``labfric bench fe`` has the step through the runner.
+then each speed climbs its ladder without waiting for the others' rungs (``_run_ladders``): on 2
+workers the rungs' makespans summed 3.46 s of the serial per-job CPU (6.29 s), pipelined 3.15 s,
+the same states. ``labfric bench fe`` has the step through the runner, alone and in the demo's
+steps.
 
 Outputs per speed: mu (pressure on the slopes) and, as a cross-check, mu from the dissipated
 power, D_diss / (p0 v) = sum_n 2 k_n (-Im C_n) |p_n|^2 / p0 (the loss of each harmonic; equal to
