@@ -85,3 +85,54 @@ def test_equal_chains_keep_the_order_they_became_ready_in():
     plan = Plan(steps=[_step(n) for n in ("a", "b", "c")], requested=["a", "b", "c"])
     chains = critical_chains([(plan, None, None)])
     assert start_most_critical(_ready(plan, "c", "a", "b"), {}, chains, 2) == ["key-c", "key-a"]
+
+
+TIMED_PLUGIN = '''\
+"""Test plugin: a step that records when it ran (and on which process), sleeping a while."""
+import os
+import time
+from pathlib import Path
+
+from labfric import hookimpl
+from labfric.analysis import Analysis, Parameter, Result
+
+
+def _timed(inputs, params):
+    start = time.time()
+    time.sleep(params["seconds"])
+    Path(params["log"]).write_text(f"{start} {time.time()}")
+    return Result(data={"seconds": params["seconds"]})
+
+
+@hookimpl
+def register_analyses():
+    return [Analysis(name="timed", function=_timed, uses=("timed",), named_only=("timed",), parameters=(
+        Parameter("seconds", 0.1, "s", "how long"), Parameter("log", "", type="str"),
+        Parameter("workers", 1, "", "cores it says it keeps busy", type="int")))]
+'''
+
+
+def test_a_run_starts_the_pool_step_first_and_alone(cli, tmp_path):
+    """Through ``labfric run --jobs 2``: three ordinary steps in front of a step with
+    ``workers = 2`` in the scene; the pool step heads the longest chain (a step after it), so it
+    starts first, and no ordinary step runs while it does."""
+    plugins = tmp_path / "plugins"
+    plugins.mkdir()
+    (plugins / "timed.py").write_text(TIMED_PLUGIN, encoding="utf-8")
+    logs = {name: tmp_path / f"{name}.log" for name in ("a", "b", "c", "pool", "after")}
+    lines = []
+    for name in ("a", "b", "c", "pool"):
+        workers = ", workers = 2" if name == "pool" else ""
+        lines += [f"[steps.{name}]", 'analysis = "timed"',
+                  f'params = {{ seconds = 0.4, log = "{logs[name].as_posix()}"{workers} }}']
+    lines += ["[steps.after]", 'analysis = "timed"', 'results = { timed = "pool" }',
+              f'params = {{ seconds = 0.05, log = "{logs["after"].as_posix()}" }}']
+    scene = tmp_path / "scene.toml"
+    scene.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    r = cli("--plugins-dir", plugins, "run", scene, "--out", tmp_path / "out", "--no-report", "--jobs", "2")
+    assert r.code == 0, r.err
+    spans = {name: tuple(map(float, path.read_text().split())) for name, path in logs.items()}
+    pool = spans["pool"]
+    assert all(pool[0] <= spans[n][0] for n in "abc")          # it started first
+    for n in "abc":                                            # and alone
+        assert spans[n][1] <= pool[0] + 1e-3 or spans[n][0] >= pool[1] - 1e-3, (n, spans[n], pool)
