@@ -43,8 +43,9 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
     # a pool's ready jobs wait here for a free core and go most critical first (start_most_critical)
     ready: dict[str, tuple[Any, Any, list[tuple[int, Any]]]] = {}
     chain = critical_chains(runs) if executor.workers > 1 else {}
-    # a pool's finished results go to the store after the next jobs have started (the workers
-    # compute while this process writes; 20 ms a step on the demo); a serial run stores at once
+    # a pool's finished results go to the store after the next jobs have started, and only while
+    # no worker waits for its next job (the workers compute while this process writes, 20 ms a
+    # step on the demo); a serial run stores at once
     writes: list | None = [] if executor.workers > 1 else None
 
     def where(i: int, s) -> str:
@@ -100,8 +101,8 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
             for key in start_most_critical(ready, running, chain, executor.workers):
                 job, say, waiters = ready.pop(key)
                 running[key] = (executor.submit(job, say=say), waiters)
-            while writes:
-                writes.pop(0)()
+            while writes and not any(future.done() for future, _ in running.values()):
+                writes.pop(0)()  # a finished step's worker waits for none of them
             if not running:
                 continue
             if when_idle is not None and executor.workers > 1 and cores_busy(running) < executor.workers:
@@ -159,20 +160,29 @@ def cores_busy(running: dict) -> int:
 
 def start_most_critical(ready: dict, running: dict, chains: dict, workers: int) -> list[str]:
     """Which of the ``ready`` jobs (key -> (job, say, waiters)) to start now on a pool of
-    ``workers``: the longest expected chain first (``critical_chains``), while a core is free.
-    All ready jobs used to go to the pool at once in plan order, and a pool takes them first in
-    first out: a step on the critical path that became ready later (the demo's prony, after
-    mastering) waited behind the shorter steps queued before it. A step with its own pool starts
-    as soon as one core is free and, while it computes, counts as its workers, so that nothing else
-    starts beside it (its pool and a third process on 2 cores made the demo's granite step 5.1 s
-    against 3.7 s alone). Ties keep the order the steps became ready in (the plan's)."""
+    ``workers``: the longest expected chain first (``critical_chains``), while a core is free, and
+    one job more to wait in the pool's queue (a worker that finishes a step starts it at once,
+    instead of idling while this process stores the result and chooses the next: 5 ms a step
+    on a sweep of small steps). All ready jobs used to go to the pool at once in plan order, and
+    a pool takes them first in first out: a step on the critical path that became ready later
+    (the demo's prony, after mastering) waited behind the shorter steps queued before it.
+    A step with its own pool (``step_cores`` > 1) goes to the pool when no job waits in its queue
+    (it starts as soon as a core is free); while it computes it counts as its workers and nothing
+    else starts or waits beside it (its two workers and a third process on 2 cores made the demo's
+    granite step 5.1 s against 3.7 s alone). No job goes ahead of a more critical one that must
+    wait. Ties keep the order the steps became ready in (the plan's)."""
     order = sorted(ready, key=lambda key: -max(chains.get((i, s.name), 1.0) for i, s in ready[key][2]))
     busy, start = cores_busy(running), []
+    pooled = any(max(step_cores(s) for _, s in waiters) > 1 for _, waiters in running.values())
     for key in order:
-        if busy >= workers:
+        cores = max(step_cores(s) for _, s in ready[key][2])
+        if cores > 1 and (busy > workers or pooled):
+            break
+        if cores == 1 and busy >= workers + (0 if pooled else 1):
             break
         start.append(key)
-        busy += max(step_cores(s) for _, s in ready[key][2])
+        busy += cores
+        pooled = pooled or cores > 1
     return start
 
 

@@ -52,13 +52,16 @@ def test_the_chains_are_the_longest_paths_to_the_end_with_a_pool_step_counted_lo
 
 
 def test_the_critical_step_starts_first_even_when_it_became_ready_last():
-    """A FIFO pool ran 'indentation' (ready first) before 'mastering'; one free core now goes to
-    mastering, the head of the longest chain; two free cores take both."""
+    """A FIFO pool ran 'indentation' (ready first) before 'mastering'; a free core now goes to
+    mastering, the head of the longest chain, and one job more waits in the pool's queue."""
     plan = _demo_like()
     chains = critical_chains([(plan, None, None)])
     ready = _ready(plan, "indentation", "mastering")
-    assert start_most_critical(ready, {}, chains, 1) == ["key-mastering"]
-    assert start_most_critical(ready, {}, chains, 2) == ["key-mastering", "key-indentation"]
+    assert start_most_critical(ready, {}, chains, 1) == ["key-mastering", "key-indentation"]
+    busy = {"key-hysteresis": (None, [(0, plan.by_name("hysteresis"))])}
+    assert start_most_critical(ready, busy, chains, 1) == ["key-mastering"]
+    busy["key-adhesion"] = (None, [(0, plan.by_name("adhesion"))])
+    assert start_most_critical(ready, busy, chains, 1) == []
 
 
 def test_a_step_with_its_own_pool_starts_on_one_free_core_and_then_keeps_the_others_free():
@@ -69,22 +72,28 @@ def test_a_step_with_its_own_pool_starts_on_one_free_core_and_then_keeps_the_oth
     ready = _ready(plan, "hysteresis", "granite")
     # both cores free: granite (the longer chain) starts and takes both; hysteresis waits
     assert start_most_critical(ready, {}, chains, 2) == ["key-granite"]
-    # one core busy with another step: granite still starts, on the free one
+    # one core busy with another step: granite still starts, on the free one; and with both busy
+    # it goes to the pool's queue, ahead of anything else
     other = {"key-indentation": (None, [(0, plan.by_name("indentation"))])}
     assert start_most_critical(ready, other, chains, 2) == ["key-granite"]
+    other["key-adhesion"] = (None, [(0, plan.by_name("adhesion"))])
+    assert start_most_critical(ready, other, chains, 2) == ["key-granite"]
+    # ... but not behind a job already waiting there, and nothing goes ahead of it
+    other["key-adhesion_granite"] = (None, [(0, plan.by_name("adhesion_granite"))])
+    assert start_most_critical(ready, other, chains, 2) == []
     # while granite computes it counts as its two workers: nothing else starts beside it
     running = {"key-granite": (None, [(0, granite)])}
     assert cores_busy(running) == 2
     assert start_most_critical(_ready(plan, "hysteresis"), running, chains, 2) == []
-    # a pool of four cores has two left beside it
-    assert start_most_critical(_ready(plan, "hysteresis", "indentation"), running, chains, 4) == \
+    # a pool of four cores has two left beside it (and no queue while it computes)
+    assert start_most_critical(_ready(plan, "hysteresis", "indentation", "adhesion"), running, chains, 4) == \
         ["key-hysteresis", "key-indentation"]
 
 
 def test_equal_chains_keep_the_order_they_became_ready_in():
     plan = Plan(steps=[_step(n) for n in ("a", "b", "c")], requested=["a", "b", "c"])
     chains = critical_chains([(plan, None, None)])
-    assert start_most_critical(_ready(plan, "c", "a", "b"), {}, chains, 2) == ["key-c", "key-a"]
+    assert start_most_critical(_ready(plan, "c", "a", "b"), {}, chains, 1) == ["key-c", "key-a"]
 
 
 TIMED_PLUGIN = '''\
