@@ -771,8 +771,9 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
         if progress is not None and n not in started:
             started.add(n)
             known = [a[-1][0] for a in after] if all(len(a) >= 3 for a in after) else []
+            # the speeds still climbing: one whose rung before is still computing may yet stop there
             progress(f"spectral rung {rungs.index(n) + 1}: {n} points per period, {len(speeds) - len(stopped)} "
-                     "speed(s)" + (f" (estimate so far {max(known):.2g})" if known else ""))
+                     "speed(s) still climbing" + (f" (estimate so far {max(known):.2g})" if known else ""))
 
     def solve_next(i, state):
         """Record speed i's new rung; its next job, or None when its estimate meets the tolerance."""
