@@ -40,7 +40,8 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
                    precondition: Callable[[np.ndarray], np.ndarray] | None = None,
                    exact_every: int = EXACT_EVERY,
                    apply_columns: Callable[[np.ndarray, np.ndarray], np.ndarray] | None = None,
-                   sparse_points: int = 0, min_iter: int = 1) -> tuple[np.ndarray, int, float]:
+                   sparse_points: int = 0, min_iter: int = 1,
+                   memory: dict | None = None) -> tuple[np.ndarray, int, float]:
     """Returns (x, iterations, last relative change sum|x - x_old| / total).
 
     The gap is A x - z - d >= 0, d the mean of A x - z over the contact. The iteration stops when
@@ -62,7 +63,15 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
     through a step that clips or pushes a few points (at most ``sparse_points``, default
     ``SPARSE_CORRECTION_POINTS``) as A x - step A t + A d, d the clip and push at those points,
     instead of applied afresh. ``min_iter``: the change stops the iteration only from this
-    iteration on (a warm start's first steps can be small far from the minimiser)."""
+    iteration on (a warm start's first steps can be small far from the minimiser).
+
+    ``memory``: a dict carried from one call to the next with the same ``apply`` (the
+    sub-problems of an outer iteration that change only ``z``). A call leaves its last search
+    direction t and A t there; the next one starts along its (preconditioned) gradient d made
+    A-conjugate to that t, d - (d . A t)/(t . A t) t, restricted to the contact with the load kept,
+    instead of d alone. Any direction is a valid one (the step along it is the exact minimiser
+    on that line); this one keeps what the last call had learnt of A (the spectral solver:
+    ``spectral.RECYCLE_OUTER_LIMIT``)."""
     n = z.size
     sparse_points = sparse_points or SPARSE_CORRECTION_POINTS
     x = np.full(n, total / n) if start is None else np.maximum(np.array(start, dtype=float), 0.0)
@@ -95,12 +104,21 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
             t *= mask
         else:
             t[:] = direction
+            if it == 1 and memory is not None and "t" in memory:
+                t_old, r_old = memory["t"], memory["r"]   # the last call's direction and A t
+                curvature = _dot(t_old, r_old)
+                if curvature > 0.0:  # A-conjugate to it, then on this contact set with the load kept
+                    t -= (_dot(direction, r_old) / curvature) * t_old
+                    t -= _dot(t, mask) / count
+                    t *= mask
         dot_old = dot
         if G == 0.0 or (gradient_floor > 0.0 and math.sqrt(G / max(1.0, count)) < gradient_floor
                         and not ((~S) & (g < 0.0)).any()):
             change = 0.0
             break
         r = apply(t)
+        if memory is not None:
+            memory["t"], memory["r"] = t.copy(), r   # r is not changed below
         # t is zero outside S: r[S] @ t[S] with r's contact mean removed
         denominator = _dot(r, t) - _dot(r, mask) / count * float(t.sum())
         if not denominator > 0.0:

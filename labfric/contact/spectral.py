@@ -262,6 +262,19 @@ INNER_ITERATION_CAP = 20
 INNER_ITERATION_MIN = 5
 
 
+#: A loose sub-problem's CG starts along its preconditioned gradient made A-conjugate to the
+#: last search direction of the sub-problem before (``constrained_cg``'s ``memory``): the
+#: sub-problems of the viscoelastic iteration share their operator W and differ only in the
+#: right-hand side z + (W - C) p, so that direction is the one the iteration was converging
+#: along, and a plain restart threw it away at every outer iteration. The last (tight)
+#: sub-problem, on which the stopping bound rests, starts plainly. Measured on the demo's granite
+#: (issue 21, serial, the whole ladder): CG iterations 3071 -> 2253, at 65536 points 446 / 187 /
+#: 134 -> 330 / 116 / 62 (0.1 m/s, 10 mm/s, 0.1 mm/s), the same rungs and estimate kinds, mu
+#: within 5e-5, estimate 0.006279 -> 0.006245. Beyond this many outer iterations a solve goes on
+#: with plain restarts (a safeguard; no solve of the demo took more than 37).
+RECYCLE_OUTER_LIMIT = 100
+
+
 def elastic_operator(w_hat: np.ndarray, n: int, exponent: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """What ``polonsky_keer`` needs of the compliance symbol ``w_hat`` beside itself: the
     preconditioner's symbol w^-e in single precision and the circulant's first column (its other
@@ -279,14 +292,15 @@ def polonsky_keer(w_hat: np.ndarray, z: np.ndarray, mean_pressure: float,
                   max_iter: int | None = None,
                   exponent: float | None = None,
                   prepared: tuple[np.ndarray, np.ndarray] | None = None,
-                  min_iter: int = 1) -> tuple[np.ndarray, int, float]:
+                  min_iter: int = 1, memory: dict | None = None) -> tuple[np.ndarray, int, float]:
     """Minimise 1/2 p.W p - p.z over p >= 0 with mean(p) = mean_pressure (the elastic frictionless
     contact with compliance symbol ``w_hat`` (real, >= 0, rfft layout, w_hat[0] = 0) against the
     profile ``z``); Polonsky & Keer (1999), load-controlled form. Returns (p, iterations, last
     relative change sum|p - p_old| / sum p). ``exponent``: of the preconditioner w^-e
     (default ``PRECONDITIONER_EXPONENT``; ``WARM_PRECONDITIONER_EXPONENT`` from a near solution);
     ``prepared``: ``elastic_operator(w_hat, n, exponent)`` when the caller has it already;
-    ``min_iter``: CG iterations before the change may stop it (``labfric.contact.cg``)."""
+    ``min_iter``: CG iterations before the change may stop it; ``memory``: a dict carried from one
+    call to the next on the same ``w_hat`` (``labfric.contact.cg``)."""
     n = z.size
     symbol32, kernel = elastic_operator(w_hat, n, exponent) if prepared is None else prepared
 
@@ -301,7 +315,7 @@ def polonsky_keer(w_hat: np.ndarray, z: np.ndarray, mean_pressure: float,
     return constrained_cg(lambda f: _apply(w_hat, f, n), z, float(mean_pressure) * n, start=p_start,
                           tol=tol, max_iter=max_iter or max(200, 40 * math.isqrt(n)),
                           precondition=lambda f: _apply_single(symbol32, f, n), apply_columns=columns,
-                          sparse_points=2 * max(1, n.bit_length() - 1), min_iter=min_iter)
+                          sparse_points=2 * max(1, n.bit_length() - 1), min_iter=min_iter, memory=memory)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -417,6 +431,7 @@ def solve_steady_contact(profile, block: ViscoelasticBlock, pressure_Pa: float, 
         correction = w - C  # zero for the mean and for an elastic harmonic
         operators = {}          # per preconditioner exponent: elastic_operator, made once
         p_hat = _fft.rfft(p)    # carried: the next z_eff and the bound's norms reuse each rfft
+        memory: dict = {}       # a loose sub-problem's last search direction, for the next one
         for outer in range(1, max_outer + 1):
             z_eff = z + _fft.irfft(correction * p_hat, n=n)
             inner_tol = max(final_inner_tol, 0.1 * last_change)
@@ -427,7 +442,8 @@ def solve_steady_contact(profile, block: ViscoelasticBlock, pressure_Pa: float, 
             p_new, its, _ = polonsky_keer(w, z_eff, p0, p_start=p, tol=inner_tol,
                                           max_iter=INNER_ITERATION_CAP if loose else None,
                                           exponent=exponent, prepared=operators[exponent],
-                                          min_iter=INNER_ITERATION_MIN if loose else 1)
+                                          min_iter=INNER_ITERATION_MIN if loose else 1,
+                                          memory=memory if loose and outer <= RECYCLE_OUTER_LIMIT else None)
             inner += its
             last_change = float(np.abs(p_new - p).sum() / (n * p0))
             p_new_hat = _fft.rfft(p_new)
