@@ -283,8 +283,10 @@ def demo_granite_step_table(quick: bool = False) -> Table:
     r3 = DEMO_GRANITE_ROUND3_BEFORE
     table.notes.append(f"third round before (main at 485246c): step {r3['step_s']} s alone quiet, {r3['step_in_demo_s']} s "
                        f"in the demo, estimate {r3['estimate']}; then: each speed up its own ladder without waiting "
-                       "for the others' rungs (the same states), and in a run the step alone on the cores "
-                       "(demo_steps_table)")
+                       "for the others' rungs (the same states), the loose sub-problems' CG starting along a "
+                       "direction conjugate to the last one's (CG iterations of the curve 3071 -> 2253; on "
+                       "the top rungs 134, 148, 187, 446 -> 62, 64, 116, 330), and in a run the step alone on "
+                       "the cores (demo_steps_table)")
     table.notes.append("a 4 s step on 2 workers allows at most 8 s of CPU; load_1min: the machine's load "
                        "average when the run ended (the machine is shared: wall time is only meaningful quiet); "
                        "cg_iterations_top_rung: each speed's CG iterations on its last rung, the work figure "

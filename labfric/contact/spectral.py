@@ -74,7 +74,8 @@ max |gap| on the contact and the largest penetration, as an independent check). 
 iteration: four real FFTs of N points (N log N; the operator and the preconditioner, see
 ``PRECONDITIONER_EXPONENT``; the preconditioner's in single precision, ``_apply_single``), and
 A x carried from step to step (``labfric.contact.cg``); about 5-30 inner iterations per outer
-one, a loose sub-problem at most ``INNER_ITERATION_CAP``.
+one, a loose sub-problem at most ``INNER_ITERATION_CAP``, starting along a direction conjugate to
+the one the sub-problem before ended on (``RECYCLE_OUTER_LIMIT``).
 
 Cost on the demo's granite (issue 21; 4 speeds, 65536 points at the top rung): serial CPU of the
 curve 17.9 -> 9.0 s measured side by side on the same loaded machine, estimate 0.007249 ->
@@ -84,8 +85,10 @@ per solve, rfft(p) carried between outer iterations, ``INNER_ITERATION_MIN``), e
 0.007241 -> 0.006279 (0.1 m/s now estimated by ``richardson_estimate``: 0.0072 -> 0.0017);
 then each speed climbs its ladder without waiting for the others' rungs (``_run_ladders``): on 2
 workers the rungs' makespans summed 3.46 s of the serial per-job CPU (6.29 s), pipelined 3.15 s,
-the same states. ``labfric bench fe`` has the step through the runner, alone and in the demo's
-steps.
+the same states; and the loose sub-problems start along a direction conjugate to the last one's
+(``RECYCLE_OUTER_LIMIT``): CG iterations of the curve 3071 -> 2253, serial CPU about 6 -> 3.6 s,
+estimate 0.006279 -> 0.006245. ``labfric bench fe`` has the step through the runner, alone and
+in the demo's steps.
 
 Outputs per speed: mu (pressure on the slopes) and, as a cross-check, mu from the dissipated
 power, D_diss / (p0 v) = sum_n 2 k_n (-Im C_n) |p_n|^2 / p0 (the loss of each harmonic; equal to

@@ -76,3 +76,40 @@ def test_constrained_cg_with_sparse_corrections_matches_a_qp_solver(seed, monkey
     p, _, _ = polonsky_keer(w_hat, z, 0.05, tol=1e-13)
     assert calls["columns"] > 0
     assert np.abs(p - truth).max() <= 1e-5 * truth.max()
+
+
+def test_recycled_direction_reaches_the_tight_solution_with_fewer_iterations(monkeypatch):
+    """The loose sub-problems start along a direction conjugate to the last one's
+    (``spectral.RECYCLE_OUTER_LIMIT``): on the sample granite at 0.1 m/s, 0.26 MPa, 8192 points
+    from the 4096-point rung, the solve at the ladder's tolerance must be as close to a solve at a
+    10^4 times tighter tolerance as its bound promises (relative W-norm of the pressure below the
+    tolerance, mu within 1e-4) and take fewer CG iterations than with plain restarts."""
+    import math
+
+    from labfric.contact import spectral
+    from labfric.contact.substrates import read_profile_file
+    from labfric.sample import sample_dir
+
+    profile = read_profile_file(sample_dir() / "profilometer_gwyddion.txt")
+    block = ViscoelasticBlock(PronySeries.from_table18("H-CB40"), poisson=0.5, height_m=10e-3)
+    speed, pressure, tol, n = 0.1, 0.26e6, 1e-5, 8192
+    state = None
+    for m in (1024, 2048, 4096):
+        state = solve_steady_contact(profile, block, pressure, speed, m, tol=tol, p_start=spectral._refined(state, m))
+    start = spectral._refined(state, n)
+    recycled = solve_steady_contact(profile, block, pressure, speed, n, tol=tol, p_start=start)
+    monkeypatch.setattr(spectral, "RECYCLE_OUTER_LIMIT", 0)
+    plain = solve_steady_contact(profile, block, pressure, speed, n, tol=tol, p_start=start)
+    tight = solve_steady_contact(profile, block, pressure, speed, n, tol=1e-9, p_start=start)
+    _, _, w, _ = spectral._operators(block, profile.period_m, n, speed)
+    weights = spectral._rfft_weights(n)
+
+    def w_norm(p):
+        p_hat = fft.rfft(p)
+        return math.sqrt(float((weights[1:] * w[1:] * np.abs(p_hat[1:]) ** 2).sum()))
+
+    for s in (recycled, plain):
+        assert s.iteration_converged
+        assert w_norm(s.pressure_Pa - tight.pressure_Pa) / w_norm(tight.pressure_Pa) < tol
+        assert abs(s.mu / tight.mu - 1.0) < 1e-4
+    assert recycled.inner_iterations < plain.inner_iterations, (recycled.inner_iterations, plain.inner_iterations)
