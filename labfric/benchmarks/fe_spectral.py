@@ -49,10 +49,19 @@ def _thesis_case():
 
 
 def _curve(profile, block, n, tol, workers=1):
-    from labfric.contact.spectral import _solve_speeds  # one rung, cold start
+    """Every speed at one resolution, each from a cold start (one rung), in a pool of ``workers``."""
+    from labfric.contact.spectral import _solve_one
 
     t0 = time.perf_counter()
-    states = _solve_speeds(profile, block, PRESSURE_PA, SPEEDS_M_S, n, tol, workers)
+    jobs = [(profile, block, PRESSURE_PA, v, n, tol, None) for v in SPEEDS_M_S]
+    if workers > 1:
+        from labfric.processes import worker_pool
+
+        with worker_pool(min(workers, len(jobs))) as pool:
+            states = list(pool.map(_solve_one, sorted(jobs, key=lambda j: j[3])))
+        states = sorted(states, key=lambda s: SPEEDS_M_S.index(s.speed_m_s))
+    else:
+        states = [_solve_one(j) for j in jobs]
     return states, time.perf_counter() - t0
 
 
