@@ -74,7 +74,8 @@ max |gap| on the contact and the largest penetration, as an independent check). 
 iteration: four real FFTs of N points (N log N; the operator and the preconditioner, see
 ``PRECONDITIONER_EXPONENT``; the preconditioner's in single precision, ``_apply_single``), and
 A x carried from step to step (``labfric.contact.cg``); about 5-30 inner iterations per outer
-one, a loose sub-problem at most ``INNER_ITERATION_CAP``.
+one, a loose sub-problem at most ``INNER_ITERATION_CAP``, starting along a direction conjugate to
+the one the sub-problem before ended on (``RECYCLE_OUTER_LIMIT``).
 
 Cost on the demo's granite (issue 21; 4 speeds, 65536 points at the top rung): serial CPU of the
 curve 17.9 -> 9.0 s measured side by side on the same loaded machine, estimate 0.007249 ->
@@ -82,7 +83,12 @@ curve 17.9 -> 9.0 s measured side by side on the same loaded machine, estimate 0
 preconditioner); then FFT work 7.44 -> 6.59 G (n log2 n summed; ``elastic_operator`` made once
 per solve, rfft(p) carried between outer iterations, ``INNER_ITERATION_MIN``), estimate
 0.007241 -> 0.006279 (0.1 m/s now estimated by ``richardson_estimate``: 0.0072 -> 0.0017);
-``labfric bench fe`` has the step through the runner.
+then each speed climbs its ladder without waiting for the others' rungs (``_run_ladders``): on 2
+workers the rungs' makespans summed 3.46 s of the serial per-job CPU (6.29 s), pipelined 3.15 s,
+the same states; and the loose sub-problems start along a direction conjugate to the last one's
+(``RECYCLE_OUTER_LIMIT``): CG iterations of the curve 3071 -> 2253, serial CPU about 6 -> 3.6 s,
+estimate 0.006279 -> 0.006245. ``labfric bench fe`` has the step through the runner, alone and
+in the demo's steps.
 
 Outputs per speed: mu (pressure on the slopes) and, as a cross-check, mu from the dissipated
 power, D_diss / (p0 v) = sum_n 2 k_n (-Im C_n) |p_n|^2 / p0 (the loss of each harmonic; equal to
@@ -259,6 +265,19 @@ INNER_ITERATION_CAP = 20
 INNER_ITERATION_MIN = 5
 
 
+#: A loose sub-problem's CG starts along its preconditioned gradient made A-conjugate to the
+#: last search direction of the sub-problem before (``constrained_cg``'s ``memory``): the
+#: sub-problems of the viscoelastic iteration share their operator W and differ only in the
+#: right-hand side z + (W - C) p, so that direction is the one the iteration was converging
+#: along, and a plain restart threw it away at every outer iteration. The last (tight)
+#: sub-problem, on which the stopping bound rests, starts plainly. Measured on the demo's granite
+#: (issue 21, serial, the whole ladder): CG iterations 3071 -> 2253, at 65536 points 446 / 187 /
+#: 134 -> 330 / 116 / 62 (0.1 m/s, 10 mm/s, 0.1 mm/s), the same rungs and estimate kinds, mu
+#: within 5e-5, estimate 0.006279 -> 0.006245. Beyond this many outer iterations a solve goes on
+#: with plain restarts (a safeguard; no solve of the demo took more than 37).
+RECYCLE_OUTER_LIMIT = 100
+
+
 def elastic_operator(w_hat: np.ndarray, n: int, exponent: float | None = None) -> tuple[np.ndarray, np.ndarray]:
     """What ``polonsky_keer`` needs of the compliance symbol ``w_hat`` beside itself: the
     preconditioner's symbol w^-e in single precision and the circulant's first column (its other
@@ -276,14 +295,15 @@ def polonsky_keer(w_hat: np.ndarray, z: np.ndarray, mean_pressure: float,
                   max_iter: int | None = None,
                   exponent: float | None = None,
                   prepared: tuple[np.ndarray, np.ndarray] | None = None,
-                  min_iter: int = 1) -> tuple[np.ndarray, int, float]:
+                  min_iter: int = 1, memory: dict | None = None) -> tuple[np.ndarray, int, float]:
     """Minimise 1/2 p.W p - p.z over p >= 0 with mean(p) = mean_pressure (the elastic frictionless
     contact with compliance symbol ``w_hat`` (real, >= 0, rfft layout, w_hat[0] = 0) against the
     profile ``z``); Polonsky & Keer (1999), load-controlled form. Returns (p, iterations, last
     relative change sum|p - p_old| / sum p). ``exponent``: of the preconditioner w^-e
     (default ``PRECONDITIONER_EXPONENT``; ``WARM_PRECONDITIONER_EXPONENT`` from a near solution);
     ``prepared``: ``elastic_operator(w_hat, n, exponent)`` when the caller has it already;
-    ``min_iter``: CG iterations before the change may stop it (``labfric.contact.cg``)."""
+    ``min_iter``: CG iterations before the change may stop it; ``memory``: a dict carried from one
+    call to the next on the same ``w_hat`` (``labfric.contact.cg``)."""
     n = z.size
     symbol32, kernel = elastic_operator(w_hat, n, exponent) if prepared is None else prepared
 
@@ -298,7 +318,7 @@ def polonsky_keer(w_hat: np.ndarray, z: np.ndarray, mean_pressure: float,
     return constrained_cg(lambda f: _apply(w_hat, f, n), z, float(mean_pressure) * n, start=p_start,
                           tol=tol, max_iter=max_iter or max(200, 40 * math.isqrt(n)),
                           precondition=lambda f: _apply_single(symbol32, f, n), apply_columns=columns,
-                          sparse_points=2 * max(1, n.bit_length() - 1), min_iter=min_iter)
+                          sparse_points=2 * max(1, n.bit_length() - 1), min_iter=min_iter, memory=memory)
 
 
 # ---------------------------------------------------------------------------------------------
@@ -414,6 +434,7 @@ def solve_steady_contact(profile, block: ViscoelasticBlock, pressure_Pa: float, 
         correction = w - C  # zero for the mean and for an elastic harmonic
         operators = {}          # per preconditioner exponent: elastic_operator, made once
         p_hat = _fft.rfft(p)    # carried: the next z_eff and the bound's norms reuse each rfft
+        memory: dict = {}       # a loose sub-problem's last search direction, for the next one
         for outer in range(1, max_outer + 1):
             z_eff = z + _fft.irfft(correction * p_hat, n=n)
             inner_tol = max(final_inner_tol, 0.1 * last_change)
@@ -424,7 +445,8 @@ def solve_steady_contact(profile, block: ViscoelasticBlock, pressure_Pa: float, 
             p_new, its, _ = polonsky_keer(w, z_eff, p0, p_start=p, tol=inner_tol,
                                           max_iter=INNER_ITERATION_CAP if loose else None,
                                           exponent=exponent, prepared=operators[exponent],
-                                          min_iter=INNER_ITERATION_MIN if loose else 1)
+                                          min_iter=INNER_ITERATION_MIN if loose else 1,
+                                          memory=memory if loose and outer <= RECYCLE_OUTER_LIMIT else None)
             inner += its
             last_change = float(np.abs(p_new - p).sum() / (n * p0))
             p_new_hat = _fft.rfft(p_new)
@@ -597,33 +619,44 @@ def on_grid(state: SteadyContact, profile, n: int) -> SteadyContact:
                    surface_m=_periodic_linear(np.asarray(state.surface_m), n))
 
 
-def _solve_speeds(profile, block, pressure, speeds, n, tol, workers=1, pool=None, previous=None):
-    """Every speed on its own (no shared state), in ``pool`` (a concurrent.futures executor) or in
-    a pool of ``workers`` processes made for the call, or one after the other. ``previous``: the
-    states of the rung before (same speeds), whose pressures start this rung's iterations. In a
-    pool the largest jobs go first, so that the pool's last job is a short one: by the previous
-    rung's inner iterations when there is one (the work of a rung follows the one before: on the
-    demo's granite the fastest speed, whose loss angle is largest, takes as much as the three
-    others together), else the slowest speeds first (their contacts are the widest)."""
-    starts = [None] * len(speeds) if previous is None else [_refined(s, n) for s in previous]
-    jobs = [(profile, block, pressure, v, n, tol, p) for v, p in zip(speeds, starts)]
-    if len(jobs) > 1 and (pool is not None or (workers and workers > 1)):
-        if previous is None:
-            order = sorted(range(len(jobs)), key=lambda i: abs(speeds[i]))
-        else:
-            order = sorted(range(len(jobs)), key=lambda i: -previous[i].inner_iterations)
-        if pool is not None:
-            done = list(pool.map(_solve_one, [jobs[i] for i in order]))
-        else:
-            from labfric.processes import worker_pool
+def _run_ladders(first: list, solve_next, pool, workers: int = 1, progress_rung=None) -> None:
+    """Every speed up its own ladder, each rung of a speed as soon as its rung before is done (no
+    rung waits for the other speeds': on the demo's granite the last rung of 0.1 m/s took 1.6 s
+    while the other worker finished the three other speeds in 1.4 s and then waited, at every rung).
+    ``first``: one job per speed (args of ``_solve_one``); ``solve_next(i, state)`` records speed
+    i's state and returns its next job or None. With a ``pool`` at most ``workers`` jobs are in
+    flight: the coarser rungs first (a speed's chain is known only as it climbs: the heaviest
+    speed's first rung must not wait behind another's later ones), among the jobs of one rung the
+    heaviest first, by the inner iterations times the points of the speed's rung before (the work
+    of a rung follows the one before: on the demo's granite 0.1 m/s, whose loss angle is largest,
+    takes as much as the three other speeds together), the slowest speeds first at the first rung
+    (their contacts are the widest). Without a pool the jobs run here, one after the other, in the
+    same order."""
+    import heapq
 
-            with worker_pool(min(workers, len(jobs))) as own:
-                done = list(own.map(_solve_one, [jobs[i] for i in order]))
-        out = [None] * len(jobs)
-        for i, state in zip(order, done):
-            out[i] = state
-        return out
-    return [_solve_one(j) for j in jobs]
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    queue = [(job[4], abs(job[3]), i, job) for i, job in enumerate(first)]  # (points, weight, speed, job)
+    heapq.heapify(queue)
+    flying: dict = {}  # future -> speed
+    while queue or flying:
+        if pool is None:
+            _, _, i, job = heapq.heappop(queue)
+            if progress_rung is not None:
+                progress_rung(job[4])
+            finished = [(i, _solve_one(job))]
+        else:
+            while queue and len(flying) < workers:
+                _, _, i, job = heapq.heappop(queue)
+                if progress_rung is not None:
+                    progress_rung(job[4])
+                flying[pool.submit(_solve_one, job)] = i
+            done, _ = wait(list(flying), return_when=FIRST_COMPLETED)
+            finished = [(flying.pop(f), f.result()) for f in done]
+        for i, state in finished:
+            job = solve_next(i, state)
+            if job is not None:
+                heapq.heappush(queue, (job[4], -float(state.inner_iterations) * state.x_m.size, i, job))
 
 
 def default_start_resolution(profile) -> int:
@@ -713,7 +746,7 @@ def richardson_estimate(mus: Sequence[float], mu_energy: float, floor: float = 0
 def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: Sequence[float],
                 tolerance: float = 0.01, resolution: int | None = None,
                 max_resolution: int = 1 << 17, workers: int = 1,
-                solver_tol: float | None = None, progress=None) -> HysteresisCurve:
+                solver_tol: float | None = None, progress=None, pool=None) -> HysteresisCurve:
     """mu(v) and the contact state at each speed, to a relative ``tolerance`` on mu.
 
     With ``resolution`` None the grid starts at ``default_start_resolution`` and doubles until
@@ -728,74 +761,87 @@ def solve_curve(profile, block: ViscoelasticBlock, pressure_Pa: float, speeds: S
     settled into their order, on a resolved contact, has ``richardson_estimate`` (the geometric
     tail, at least the gap to mu from the dissipated power) as its estimate instead
     (``estimate_kind``); a speed can then stop a rung earlier. A given ``resolution`` N is solved with N/4 and N/2
-    once, for the estimates. ``progress(message)``, when given, hears of each rung as it starts."""
+    once, for the estimates. ``progress(message)``, when given, hears of each rung as it starts.
+    ``pool``: a process pool of ``workers`` to use (and leave open) instead of one made here."""
     t0 = time.perf_counter()
     speeds = [float(v) for v in speeds]
     solver_tol = solver_tol if solver_tol is not None else max(1e-9, 1e-3 * tolerance)
-    ladder: list[dict] = []
-    # per speed: its states up the ladder (the last three give its estimates)
+    # per speed: its states up the ladder (the last three give its estimates), the estimate after
+    # each of its rungs and when each rung ran (for the ladder's record)
     history: list[list[SteadyContact]] = [[] for _ in speeds]
     estimate: list[float] = [math.inf] * len(speeds)
     area: list[float] = [math.inf] * len(speeds)
     richardson: list[bool] = [False] * len(speeds)  # the speed's last estimate is richardson_estimate's
-    active = list(range(len(speeds)))
+    after: list[list[tuple[float, float]]] = [[] for _ in speeds]   # (mu estimate, area estimate)
+    spans: dict[int, list[float]] = {}   # resolution -> [first start, last end] of its solves
+    if resolution is not None:
+        n = int(resolution)
+        rungs = (max(4, n // 4), max(8, n // 2), n)
+    else:
+        start = default_start_resolution(profile)
+        rungs = tuple(start << k for k in range(max(3, (max_resolution // start).bit_length())))
+        rungs = rungs[:3] + tuple(m for m in rungs[3:] if m <= max_resolution)
+    started: set[int] = set()
+    stopped: set[int] = set()
 
-    pool = None
-    if workers and workers > 1 and len(speeds) > 1:
+    def announce(n):
+        """progress hears of each resolution when its first solve starts."""
+        spans.setdefault(n, [time.perf_counter() - t0, 0.0])
+        if progress is not None and n not in started:
+            started.add(n)
+            known = [a[-1][0] for a in after] if all(len(a) >= 3 for a in after) else []
+            # the speeds still climbing: one whose rung before is still computing may yet stop there
+            progress(f"spectral rung {rungs.index(n) + 1}: {n} points per period, {len(speeds) - len(stopped)} "
+                     "speed(s) still climbing" + (f" (estimate so far {max(known):.2g})" if known else ""))
+
+    def solve_next(i, state):
+        """Record speed i's new rung; its next job, or None when its estimate meets the tolerance."""
+        history[i].append(state)
+        n = state.x_m.size
+        spans[n][1] = time.perf_counter() - t0
+        if len(history[i]) >= 3:
+            fine, middle, coarse = ([h] for h in history[i][-1:-4:-1])
+            estimate[i] = error_estimates(fine, middle, coarse, "mu")[0]
+            area[i] = error_estimates(fine, middle, coarse, "contact_fraction")[0]
+        # four rungs in the asymptotic range, on a resolved contact: the geometric tail. Not on an
+        # unresolved one: its patches of a few points are still to be resolved by later rungs,
+        # which can change the order (the demo granite at 0.1 m/s: 2.2 % of the load on such
+        # patches at 32768 points, rung ratios 5.9, 5.1, 7.2 up to 65536, then 1.7)
+        resolved = state.unresolved_load_fraction <= UNRESOLVED_LOAD_LIMIT
+        tail = None if state.speed_m_s == 0.0 or not resolved else \
+            richardson_estimate([h.mu for h in history[i]], state.mu_energy, floor=0.1 * tolerance)
+        richardson[i] = tail is not None
+        if tail is not None:
+            estimate[i] = tail
+        after[i].append((estimate[i], area[i]))
+        k = len(history[i])
+        if k >= len(rungs) or (k >= 3 and _governing([speeds[i]], [estimate[i]], [area[i]])[0] <= tolerance):
+            stopped.add(i)
+            return None
+        return (profile, block, pressure_Pa, speeds[i], rungs[k], solver_tol, _refined(state, rungs[k]))
+
+    first = [(profile, block, pressure_Pa, v, rungs[0], solver_tol, None) for v in speeds]
+    workers, own = min(int(workers or 1), len(speeds)), None
+    if workers > 1 and pool is None:
         from labfric.processes import worker_pool
 
-        pool = worker_pool(min(workers, len(speeds)))
-
-    def rung(n):
-        t = time.perf_counter()
-        if progress is not None:
-            last = ladder[-1]["max_error_estimate"] if ladder else None
-            progress(f"spectral rung {len(ladder) + 1}: {n} points per period, {len(active)} speed(s)"
-                     + ("" if last is None else f" (estimate so far {last:.2g})"))
-        previous = [history[i][-1] for i in active] if history[active[0]] else None
-        states = _solve_speeds(profile, block, pressure_Pa, [speeds[i] for i in active], n, solver_tol,
-                               pool=pool, previous=previous)
-        for i, state in zip(active, states):
-            history[i].append(state)
-            if len(history[i]) >= 3:
-                fine, middle, coarse = ([h] for h in history[i][-1:-4:-1])
-                estimate[i] = error_estimates(fine, middle, coarse, "mu")[0]
-                area[i] = error_estimates(fine, middle, coarse, "contact_fraction")[0]
-            # four rungs in the asymptotic range, on a resolved contact: the geometric tail. Not
-            # on an unresolved one: its patches of a few points are still to be resolved by later
-            # rungs, which can change the order (the demo granite at 0.1 m/s: 2.2 % of the load on
-            # such patches at 32768 points, rung ratios 5.9, 5.1, 7.2 up to 65536, then 1.7)
-            resolved = state.unresolved_load_fraction <= UNRESOLVED_LOAD_LIMIT
-            tail = None if state.speed_m_s == 0.0 or not resolved else \
-                richardson_estimate([h.mu for h in history[i]], state.mu_energy, floor=0.1 * tolerance)
-            richardson[i] = tail is not None
-            if tail is not None:
-                estimate[i] = tail
-        known = all(len(h) >= 3 for h in history)
-        ladder.append({"resolution": n, "wall_time_s": time.perf_counter() - t, "speeds": len(active),
-                       "max_error_estimate": max(estimate) if known else None,
-                       "max_area_error_estimate": max(area) if known else None})
-
+        pool = own = worker_pool(workers)
     try:
-        if resolution is not None:
-            n = int(resolution)
-            for m in (max(4, n // 4), max(8, n // 2), n):
-                rung(m)
-        else:
-            n = default_start_resolution(profile)
-            rung(n)
-            rung(2 * n)
-            n *= 4
-            while True:
-                rung(n)
-                governing = _governing(speeds, estimate, area)
-                active = [i for i in active if governing[i] > tolerance]
-                if not active or 2 * n > max_resolution:
-                    break
-                n *= 2
+        _run_ladders(first, solve_next, pool if workers > 1 else None, workers, announce)
     finally:
-        if pool is not None:
-            pool.shutdown()
+        if own is not None:
+            own.shutdown()
+    # the ladder's record per resolution, as one rung of every speed still climbing: its span of
+    # time (rungs of different speeds now overlap), and the largest estimates after it (a speed
+    # that stopped earlier keeps its last)
+    ladder = []
+    for k, m in enumerate(r for r in rungs if r in spans):
+        known = k >= 2
+        ladder.append({"resolution": m, "wall_time_s": spans[m][1] - spans[m][0],
+                       "speeds": sum(1 for h in history if len(h) > k),
+                       "max_error_estimate": max(a[min(k, len(a) - 1)][0] for a in after) if known else None,
+                       "max_area_error_estimate": max(a[min(k, len(a) - 1)][1] for a in after) if known else None})
+    n = max(len(h[-1].x_m) for h in history)
     states = [h[-1] for h in history]
     return HysteresisCurve(speeds, states, n, estimate, area, ladder, tolerance,
                            max(_governing(speeds, estimate, area)) <= tolerance, time.perf_counter() - t0,
