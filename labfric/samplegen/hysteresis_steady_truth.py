@@ -62,9 +62,11 @@ velocity; equal in the continuum, a discretisation gap on the grid):
 mu_energy = <p u'> / p0 = sum_{k>0} 2 k (-Im A_k) |p_k|^2 / p0 (p_k the Fourier coefficients of p, normalised by N).
 Contact fraction: the share of grid points with p > 0.
 
-Resolution: :func:`ladder` solves each speed on N/4, N/2 and N points; for geometric convergence
-(the two differences shrink by a ratio r > 1) the estimate is the Richardson tail
-|mu_N - mu_N/2| / (r - 1) / mu_N, otherwise the larger of the two differences over mu_N.
+Resolution: :func:`ladder` solves each speed on grids halving the spacing up to N points; for
+geometric convergence of the last three (the two differences shrink by a ratio r > 1) the
+Richardson tail |mu_N - mu_N/2| / (r - 1) / mu_N, otherwise the larger of the two differences over
+mu_N; the estimate stored is the larger of that and the gap |mu_N - mu_energy,N| / mu_N (the two
+forms agree in the continuum, so their gap is a discretisation error the ladder may not show).
 
 Substrates: :func:`granite_as_step` rebuilds the granite exactly as the scene's
 ``hysteresis_granite`` step reads it: the heights of ``sample_data/profilometer_gwyddion.txt``
@@ -150,10 +152,12 @@ def granite_as_step(n: int, heights: np.ndarray | None = None, spacing: float | 
 
 def steady_sliding(z: np.ndarray, slope: np.ndarray, period: float, material: dict, speed: float,
                    pressure: float = PRESSURE_PA, height: float | None = BLOCK_HEIGHT_M,
-                   tol: float = FIXED_POINT_TOL, max_iter: int = MAX_FIXED_POINT) -> dict:
+                   tol: float = FIXED_POINT_TOL, max_iter: int = MAX_FIXED_POINT,
+                   start: np.ndarray | None = None) -> dict:
     """Steady sliding at ``speed`` (m/s, the rubber moving +x) on the periodic grid profile z.
     Returns mu (pressure on the slopes), mu_energy (dissipation), the contact fraction, the
-    pressure, the fixed-point iterations and whether it converged."""
+    pressure, the fixed-point iterations and whether it converged. ``start``: a first guess of the
+    pressure (e.g. a coarser grid's, repeated), only a warm start: the answer is the fixed point."""
     n = z.size
     c = unit_compliance(n, period, height)
     k = 2.0 * np.pi * np.arange(n // 2 + 1) / period
@@ -166,8 +170,12 @@ def steady_sliding(z: np.ndarray, slope: np.ndarray, period: float, material: di
     def correction(p):
         return np.fft.irfft(correction_symbol * np.fft.rfft(p), n=n)
 
-    f = z.copy()
-    p = elastic_contact(B, f, pressure, tol=CONTACT_TOL, max_iter=20000)
+    if start is None:
+        f = z.copy()
+        p = elastic_contact(B, f, pressure, tol=CONTACT_TOL, max_iter=20000)
+    else:
+        f = z - correction(np.asarray(start, float))
+        p = elastic_contact(B, f, pressure, p=np.asarray(start, float), tol=CONTACT_TOL, max_iter=20000)
     history_f, history_r = [], []
     converged, iterations = False, 0
     for iterations in range(1, max_iter + 1):
@@ -225,30 +233,36 @@ def richardson(values) -> tuple[float, str]:
 
 def ladder(substrate: str, speeds, n: int, material: dict | None = None, pressure: float = PRESSURE_PA,
            height: float | None = BLOCK_HEIGHT_M, rungs: int = 3) -> dict:
-    """mu and A_c/A0 at each speed on n points, each with its estimate from n/4, n/2, n points
-    (``rungs`` grids in all, the finest n)."""
+    """mu and A_c/A0 at each speed on n points, with the rungs n / 2^(rungs-1) ... n (each warm-started
+    from the one below) and the estimates of the module docstring from the last three."""
     material = material or thesis_material()
     build = {"multi_indenter": multi_indenter, "granite": granite_as_step}[substrate]
     grids = [n >> j for j in range(rungs - 1, -1, -1)]
     profiles = {m: build(m) for m in grids}
     out = {"speeds_m_s": [float(v) for v in speeds], "points": n, "grids": grids, "mu_hys": [],
            "mu_hys_energy": [], "contact_area_fraction": [], "mu_error_estimate": [], "mu_estimate_kind": [],
-           "area_error_estimate": [], "mu_per_grid": [], "area_per_grid": []}
+           "area_error_estimate": [], "mu_richardson_estimate": [], "energy_gap": [], "mu_per_grid": [],
+           "area_per_grid": []}
     for v in speeds:
         runs = []
         for m in grids:
             _, z, slope, period = profiles[m]
-            runs.append(steady_sliding(z, slope, period, material, v, pressure, height))
+            # warm start from the coarser grid's pressure (each cell split in two): a first guess only
+            start = np.repeat(runs[-1]["pressure"], m // runs[-1]["points"]) if runs else None
+            runs.append(steady_sliding(z, slope, period, material, v, pressure, height, start=start))
             if not runs[-1]["converged"]:
                 raise RuntimeError(f"steady sliding did not converge at {v} m/s on {m} points")
         mus = [r["mu"] for r in runs]
         areas = [r["contact_fraction"] for r in runs]
         estimate, kind = richardson(mus)
         area_estimate, _ = richardson(areas)
+        gap = abs(mus[-1] - runs[-1]["mu_energy"]) / abs(mus[-1])
         out["mu_hys"].append(mus[-1])
         out["mu_hys_energy"].append(runs[-1]["mu_energy"])
         out["contact_area_fraction"].append(areas[-1])
-        out["mu_error_estimate"].append(estimate)
+        out["mu_richardson_estimate"].append(estimate)
+        out["energy_gap"].append(gap)
+        out["mu_error_estimate"].append(max(estimate, gap))
         out["mu_estimate_kind"].append(kind)
         out["area_error_estimate"].append(area_estimate)
         out["mu_per_grid"].append(mus)

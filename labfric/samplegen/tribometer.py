@@ -374,17 +374,36 @@ def write(out: Path, rng: np.random.Generator) -> list[Path]:
 #     chain DMA export -> master curve -> Prony fit -> hysteresis, not a copy of its output.
 #     tests/samplegen/test_hysteresis_truth.py recomputes these numbers (slow) and checks the
 #     reference against Hunter's closed form for an SLS (fast);
-#   - granite: NOT independent yet. Still what labfric's ``hysteresis_granite`` step of
-#     sample_data/scene.toml computes (spectral method, read from ``labfric run sample_data/scene.toml
-#     --only hysteresis_granite --json``), because the reference cannot reach the granite's
-#     resolution in reasonable time: labfric's own ladder needs 65536 points per 102.4 mm period
-#     (its estimate 0.32 at 4096 points, 0.037 at 65536), and the march costs one contact solve per
-#     grid cell of travel, i.e. 65536 contact solves of 65536 points per period and ~10 periods per
-#     speed. Measured at 10 mm/s on the profile's own 4096 points (29 min for 5 periods): the march
-#     gives mu 0.0324, A_c/A0 0.157; the spectral solver (Table 18) 0.0472, 0.156 at 4096 points and
-#     0.0552, 0.132 at 65536: unresolved in both at 4096 (the march's step dx/v puts the grid-scale
-#     harmonics at omega dt = pi, where its linear-in-time history is poor; the granite's loss sits
-#     at those scales). The granite comparison still compares the solver with itself (issue truth5);
+#   - granite: computed by ``labfric.samplegen.hysteresis_steady_truth`` (steady sliding in the
+#     substrate's frame: each Fourier mode of the pressure meets the rubber's complex modulus at
+#     omega = k v, u_k = c_k p_k / M*(k v) with the incompressible bonded layer's c_k (Carbone &
+#     Putignano 2013, Carbone & Mangialardi 2008); the unilateral contact solved by splitting off the
+#     storage-modulus compliance and iterating samplegen's own Polonsky-Keer contact to the fixed
+#     point; it shares no code with labfric/contact/ or labfric/models/) for the same material
+#     (Table 18 at 20 degC), block (10 mm, bonded, nu = 1/2) and pressure, on the granite as the
+#     scene's ``hysteresis_granite`` step reads ``profilometer_gwyddion.txt`` (the line through the
+#     end points removed, 4095 samples = 102.375 mm one period, band-limited between the samples),
+#     131072 points per period; the ladder 16384 ... 131072 is stored with it (``ladder("granite",
+#     SPEEDS_M_S, 131072, rungs=4)``, 0.5-10 min per rung and speed on a busy core). Error estimate
+#     (the Richardson tail of the last three rungs, the larger rung difference where they do not
+#     shrink geometrically, at least the gap to mu from the dissipated power):
+#     mu 0.13, 0.044, 0.030, 0.096 %;
+#     A_c/A0 0.43, 0.46, 1.6, 0.32 % (it counts grid points and converges slowly, ~1 % per doubling).
+#     The reference is checked against a sine in full contact, Hunter's SLS cylinder and the
+#     march's multi-indenter values (within 0.03-0.14 %, inside the march's estimates):
+#     tests/samplegen/test_hysteresis_steady_truth.py. What it assumes like the step: linear
+#     viscoelasticity at small slopes (the granite's reach ~1 in the contact), an infinitely long
+#     block, no inertia; so it tests the numerics and the chain DMA export -> master curve -> Prony
+#     fit -> hysteresis, not the small-strain assumption. Against it, labfric's step (the scene's
+#     Prony fit, 65536 points) is lower by 0.31, 0.08, 0.10, 0.33 % in mu (its
+#     estimates 0.42, 0.63, 0.27, 0.17 %: at 100 mm/s beyond both estimates, 0.27 % of it from the
+#     fitted series, which no resolution estimate covers) and 0.3-0.6 % in A_c/A0; on the Table 18 series
+#     (``labfric analyze hysteresis profilometer_gwyddion.txt --param material=table18:H-CB40``)
+#     labfric's spectral solver reproduces this reference's 65536-point rung to 5e-5 (0.026769,
+#     0.032374, 0.055228, 0.113597): the same discrete problem solved by two codes, so the step's
+#     difference is its material chain and its resolution. (The march of ``hysteresis_truth`` cannot
+#     reach this resolution: at 10 mm/s on 4096 points it gave 0.0324, its step dx/v puts the
+#     grid-scale harmonics at omega dt = pi, where its linear-in-time history is poor);
 # * MODULUS_STEP = 1 / g_inf of the thesis' Table 18 series of H-CB40 (THESIS_G_INF = 1 - sum g_i,
 #   the glassy-to-rubbery step G0 / G_inf). PRONY_G_INF is what the scene's ``prony`` step fits to
 #   the DMA export (1.8 % higher): an input for model-side tests and benchmarks, not part of the truth;
@@ -427,12 +446,31 @@ HYSTERESIS_TRUTH = {
                        "points": 1024,
                        "mu_error_estimate": (0.0029826, 0.0017208, 0.0015835, 0.0016936),
                        "area_error_estimate": (0.017241, 0.0090090, 0.0097087, 0.0)},
-    # labfric's own spectral solver (hysteresis_granite of sample_data/scene.toml): NOT independent
+    # labfric.samplegen.hysteresis_steady_truth.ladder("granite", SPEEDS_M_S, 131072, rungs=4)
     "granite": {"speeds_m_s": (1e-4, 1e-3, 1e-2, 1e-1),
-                "mu_hys": (0.026684621903145224, 0.03236056529448959, 0.05519403303744858, 0.11329045264868036),
-                "contact_area_fraction": (0.17273027936433236, 0.15513788451692043, 0.1316429186078628,
-                                          0.09383394876773572),
-                "method": "labfric spectral solver (hysteresis_granite step): not independent"},
+                "mu_hys": (0.026766346008411962, 0.03238672700339977, 0.05525005662144063,
+                           0.11366553437841663),
+                "contact_area_fraction": (0.1736602783203125, 0.15594482421875, 0.13199615478515625,
+                                          0.09412384033203125),
+                "mu_hys_energy": (0.02677038491956963, 0.03239045035246136, 0.05526676721641256,
+                                  0.11369022201155357),
+                "method": "labfric.samplegen.hysteresis_steady_truth (steady sliding, independent of "
+                          "labfric.contact)",
+                "points": 131072, "grids": (16384, 32768, 65536, 131072),
+                "mu_per_grid": (  # one row per speed: 16384, 32768, 65536, 131072 points
+                    (0.026620617883008988, 0.026735246333727255, 0.0267694492818394, 0.026766346008411962),
+                    (0.0321708162872879, 0.032373580272838036, 0.03237244791800426, 0.03238672700339977),
+                    (0.054946285993355305, 0.05507770497540593, 0.05522782047281409, 0.05525005662144063),
+                    (0.11266887262900419, 0.11348472745001235, 0.11359674371836544, 0.11366553437841663),
+                ),
+                "area_per_grid": (  # one row per speed: 16384, 32768, 65536, 131072 points
+                    (0.17889404296875, 0.17596435546875, 0.1744232177734375, 0.1736602783203125),
+                    (0.16094970703125, 0.158416748046875, 0.15673828125, 0.15594482421875),
+                    (0.138427734375, 0.13470458984375, 0.1330718994140625, 0.13199615478515625),
+                    (0.10137939453125, 0.097137451171875, 0.094818115234375, 0.09412384033203125),
+                ),
+                "mu_error_estimate": (0.0012778, 0.00044089, 0.00030245, 0.00096314),
+                "area_error_estimate": (0.0043071, 0.0045617, 0.015741, 0.0031513)},
 }
 THESIS_G_INF = 0.0103911909  # 1 - sum of Table 18's g_i (H-CB40)
 PRONY_G_INF = 0.010580836625933975  # the scene's prony step (labfric's fit): not used by the truth

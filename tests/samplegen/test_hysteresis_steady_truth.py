@@ -122,3 +122,38 @@ def test_richardson_estimate():
     assert estimate == pytest.approx(1e-3 / 3 / 1.005)
     estimate, kind = ref.richardson([1.0, 1.004, 1.0])
     assert kind == "rungs" and estimate == pytest.approx(0.004)
+
+
+def test_stored_granite_truth_is_this_reference_converged():
+    """``HYSTERESIS_TRUTH["granite"]`` is this module's finest rung, and its error estimate (the
+    Richardson tail of the stored ladder, at least the gap to the dissipation's mu) is the one the
+    stored rungs give and below 0.5 % at every speed."""
+    from labfric.samplegen.tribometer import HYSTERESIS_TRUTH
+
+    t = HYSTERESIS_TRUTH["granite"]
+    assert t["method"].startswith("labfric.samplegen.hysteresis_steady_truth")
+    assert t["grids"][-1] == t["points"]
+    assert all(b == 2 * a for a, b in zip(t["grids"], t["grids"][1:]))
+    for i in range(len(t["speeds_m_s"])):
+        mus = t["mu_per_grid"][i]
+        assert t["mu_hys"][i] == mus[-1]
+        assert t["contact_area_fraction"][i] == t["area_per_grid"][i][-1]
+        tail, _ = ref.richardson(mus)
+        gap = abs(mus[-1] - t["mu_hys_energy"][i]) / mus[-1]
+        assert t["mu_error_estimate"][i] == pytest.approx(max(tail, gap), rel=1e-4)
+        assert t["mu_error_estimate"][i] < 0.005
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("index", [1])
+def test_tribometer_granite_truth_rung_is_recomputed(index):
+    """Recompute the coarsest stored rung of the granite ladder at ``index`` (16384 points, a few
+    seconds; the finer rungs take 0.5-10 min each: ``ladder("granite", ...)``)."""
+    from labfric.samplegen.tribometer import HYSTERESIS_TRUTH
+
+    t = HYSTERESIS_TRUTH["granite"]
+    _, z, slope, period = ref.granite_as_step(t["grids"][0])
+    got = ref.steady_sliding(z, slope, period, ref.thesis_material(), t["speeds_m_s"][index])
+    assert got["converged"]
+    assert got["mu"] == pytest.approx(t["mu_per_grid"][index][0], rel=1e-6)
+    assert got["contact_fraction"] == pytest.approx(t["area_per_grid"][index][0], rel=1e-6)
