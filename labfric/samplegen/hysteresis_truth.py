@@ -67,9 +67,10 @@ the relative difference |mu_N - mu_N/2| / mu_N is reported as its error estimate
 grid's error, so it overstates the fine grid's while the error falls with N). On the
 multi-indenter, 1024 against 512 points: 0.16-0.30 % in mu, 0-1.7 % in the contact fraction (which
 counts grid points: 1/1024 is 1 % of it); 9-11 periods to periodicity. ``resolution_check``
-returns both. Granite: :func:`granite` builds the profile, but the stored granite truth is not
-from this module (see tribometer.py): labfric's own spectral ladder needs ~65536 points per
-102.4 mm period there, and this march needs one contact solve per grid cell of travel.
+returns both. Granite: :func:`granite` builds the generator's periodic profile, but the stored
+granite truth is not from this module: the granite needs ~65536 points or more per period, and
+this march needs one contact solve per grid cell of travel; it comes from the steady-sliding
+reference ``samplegen/hysteresis_steady_truth.py`` (see tribometer.py).
 The numbers that ``tribometer.py`` stores and the resolution they were computed at are listed
 there; ``tests/samplegen/test_hysteresis_truth.py`` recomputes them (slow test) and checks this
 method against Hunter's closed form for an SLS (fast test).
