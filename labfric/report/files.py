@@ -45,9 +45,10 @@ def _workbook_key(view: RunView) -> str:
                     [(s.name, s.key, s.outcome, s.error) for s in view.steps])
 
 
-def write_report_files(out_dir: Path, view: RunView, reg, progress=None) -> list[Path]:
+def write_report_files(out_dir: Path, view: RunView, reg, progress=None,
+                       drawn: dict[str, list[dict]] | None = None) -> list[Path]:
     """report.html and results.xlsx of a run view (the workbook is copied from the cache when the
-    run is the same as one already written)."""
+    run is the same as one already written); ``drawn``: sections drawn already, by fragment key."""
     import shutil
 
     from labfric.report.workbook import write_workbook
@@ -57,7 +58,7 @@ def write_report_files(out_dir: Path, view: RunView, reg, progress=None) -> list
     t0, cpu0 = time.perf_counter(), cpu_seconds()
     if progress:
         progress("writing report.html")
-    written.append(write_text(out_dir / "report.html", build_report_html(view, reg=reg)))
+    written.append(write_text(out_dir / "report.html", build_report_html(view, reg=reg, drawn=drawn)))
     t1 = time.perf_counter()
     view.stats["report_html_cpu_s"] = cpu_seconds() - cpu0
     if progress:
@@ -82,13 +83,14 @@ def write_report_files(out_dir: Path, view: RunView, reg, progress=None) -> list
     return written
 
 
-def write_scene_outputs(out_dir: Path, scene, outcome, reg, report: bool = True, progress=None) -> list[Path]:
+def write_scene_outputs(out_dir: Path, scene, outcome, reg, report: bool = True, progress=None,
+                        drawn: dict[str, list[dict]] | None = None) -> list[Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     if report:
         view = view_of_outcome(scene, outcome)
-        written += write_report_files(out_dir, view, reg, progress=progress)
+        written += write_report_files(out_dir, view, reg, progress=progress, drawn=drawn)
         outcome.report_stats = dict(view.stats)
     written.append(write_text(out_dir / "results.json", json.dumps(outcome.results_json, indent=2,
                                                                    ensure_ascii=False)))

@@ -326,14 +326,13 @@ def _substrates_of(view: RunView) -> list[str]:
     return names
 
 
-def _sections_of(view: RunView, reg) -> tuple[list[tuple[str, dict]], dict[str, str], FragmentCache]:
-    """Every section of the page as (anchor, {title, order, html}), from the fragment cache or drawn
-    now (in worker processes); the anchor of each step's first section; the cache's counts."""
-    cache = FragmentCache(view.cache_dir)
+def planned_sections(view: RunView, reg) -> list[tuple[str, Any, str]]:
+    """The page's sections to show, as (kind, step or input, fragment key): a finished analysis
+    step ('step') and a read input ('input'), in plan order. A section depends only on its own step's
+    result or input's measurements (and the code that draws it), which its key covers."""
     section_code = plugin_code_key(reg, "report_section")
     input_code = plugin_code_key(reg, "report_input_section")
-    # which sections are in the fragment cache, and which must be drawn (the cost of a first report)
-    planned: list[tuple[str, Any, str]] = []  # (kind, step or input, cache key)
+    planned: list[tuple[str, Any, str]] = []
     for step in view.steps:
         if step.is_read or step.result is None:
             continue
@@ -344,9 +343,25 @@ def _sections_of(view: RunView, reg) -> tuple[list[tuple[str, dict]], dict[str, 
     for inp in view.inputs:
         if inp.measurements:
             planned.append(("input", inp, fragment_key("input", inp.key, inp.id, input_code) if inp.key else ""))
-    found = [cache.get(key) for _, _, key in planned]
+    return planned
+
+
+def _sections_of(view: RunView, reg, drawn: dict[str, list[dict]] | None = None
+                 ) -> tuple[list[tuple[str, dict]], dict[str, str], FragmentCache]:
+    """Every section of the page as (anchor, {title, order, html}), from ``drawn`` (sections a run
+    drew while its steps computed, by fragment key: ``labfric.report.early``), the fragment cache,
+    or drawn now (in worker processes); the anchor of each step's first section; the cache's counts."""
+    cache = FragmentCache(view.cache_dir)
+    drawn = drawn or {}
+    # which sections are in the fragment cache, and which must be drawn (the cost of a first report)
+    planned = planned_sections(view, reg)
+    found = [drawn.get(key) if key in drawn else cache.get(key) for _, _, key in planned]
+    early = [key for _, _, key in planned if key in drawn]
+    for key in early:
+        cache.put(key, drawn[key])
     missing = [i for i, items in enumerate(found) if items is None]
-    cache.misses += len(missing)
+    cache.misses += len(missing) + len(early)
+    view.stats["sections_drawn_early"] = len(early)
     for i, items in zip(missing, draw_sections(reg, [planned[i][:2] for i in missing])):
         found[i] = items
         cache.put(planned[i][2], items)
@@ -362,12 +377,13 @@ def _sections_of(view: RunView, reg) -> tuple[list[tuple[str, dict]], dict[str, 
     return sections, anchors_of_step, cache
 
 
-def build_report_html(view_or_scene, outcome=None, reg=None) -> str:
+def build_report_html(view_or_scene, outcome=None, reg=None, drawn: dict[str, list[dict]] | None = None) -> str:
     """The report of a run. Call as ``build_report_html(view, reg=reg)`` with a ``RunView``, or
-    ``build_report_html(scene, outcome, reg)`` for a scene just run."""
+    ``build_report_html(scene, outcome, reg)`` for a scene just run. ``drawn``: sections already
+    drawn, by fragment key (a run's sections drawn while its steps computed)."""
     view = view_or_scene if isinstance(view_or_scene, RunView) else view_of_outcome(view_or_scene, outcome)
     t0 = time.perf_counter()
-    sections, anchors_of_step, cache = _sections_of(view, reg)
+    sections, anchors_of_step, cache = _sections_of(view, reg, drawn)
     # the summary first, then sections by order (a prediction with a low order leads)
     sections.sort(key=lambda item: item[1]["order"])
 

@@ -27,9 +27,10 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
     independent steps run at the same time on the executor (``labfric.run.executor``).
     ``labels``: each plan's name in the progress lines (a sweep's variant labels): a step is shown
     as 'hysteresis [H-CB80, 0.1 MPa]', and what a step computed once for several variants says
-    about itself carries the first variant's label. ``when_idle``: called once in this process, the
-    first time a worker of the pool has nothing to do while others still compute (a report's
-    warm-up: otherwise it sits in front of the drawing after the last step)."""
+    about itself carries the first variant's label. ``when_idle``: called in this process (its main
+    thread) while a worker of the pool has nothing to do and others still compute, when the wait
+    begins and then every ``IDLE_POLL_S`` (a report's warm-up and its sections of finished steps,
+    ``labfric.report.early``: otherwise they sit behind the last step); never in a serial run."""
     from labfric.run.executor import Answer, PluginSpec, make_executor, seed_registry
 
     spec = PluginSpec(dirs=tuple(str(d) for d in getattr(reg, "plugin_dirs", ())))
@@ -92,17 +93,40 @@ def execute_plans(reg, store, runs: list[tuple[Plan, Any, Outcome]], jobs: int |
                 pending = waiting
             if not running:
                 continue
-            if when_idle is not None and executor.workers > 1 and len(running) < executor.workers:
-                when_idle()  # in this (the main) thread: a thread importing while a pool forks could deadlock
-                when_idle = None
+            idle = when_idle if executor.workers > 1 and len(running) < executor.workers else None
             by_future = {id(future): key for key, (future, _) in running.items()}
-            for future in executor.wait_any([future for future, _ in running.values()]):
+            for future in _wait_any(executor, [future for future, _ in running.values()], idle):
                 collect(by_future[id(future)])
     finally:
         executor.close()
     for plan, _, outcome in runs:
         _in_plan_order(plan, outcome)
     return keys
+
+
+#: how often ``when_idle`` is called while a worker of a local pool is free
+IDLE_POLL_S = 0.05
+
+
+def _wait_any(executor, futures: list, when_idle=None) -> list:
+    """The futures that are done (at least one). With ``when_idle`` (a pool worker is free), it is
+    called in this thread before waiting, and on the local pool every ``IDLE_POLL_S`` while waiting;
+    the pool's progress messages are passed on meanwhile, as ``wait_any`` does."""
+    if when_idle is None:
+        return executor.wait_any(futures)
+    # in this (the main) thread: a thread importing while a process forks could deadlock
+    when_idle()
+    drain = getattr(executor, "drain", None)
+    if getattr(executor, "name", "") != "local" or drain is None:
+        return executor.wait_any(futures)
+    from concurrent.futures import FIRST_COMPLETED, wait
+
+    while True:
+        done, _ = wait(futures, timeout=IDLE_POLL_S, return_when=FIRST_COMPLETED)
+        drain()
+        if done:
+            return list(done)
+        when_idle()
 
 
 def _in_plan_order(plan: Plan, outcome: Outcome) -> None:

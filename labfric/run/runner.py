@@ -44,12 +44,16 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
     store = ResultStore(store_file)
     bar = Progress(len(plan.steps), progress)
     t_steps, cpu_steps = time.perf_counter(), time.process_time()
+    early = None
     try:
-        warm = None
         if report:
-            from labfric.report.page import warm_report_drawing as warm  # the drawing's warm-up on an idle core
+            from labfric.report.early import EarlyDrawing
+
+            # the report's warm-up and the sections of finished steps, on cores the steps leave idle
+            early = EarlyDrawing(reg, scene, outcome)
         (keys,) = execute_plans(reg, store, [(plan, scene, outcome)], jobs=jobs, scheduler=scheduler, bar=bar,
-                                when_idle=warm)
+                                when_idle=early)
+        drawn = early.finish() if early is not None else None
         outcome.timing["steps_s"] = time.perf_counter() - t_steps
         outcome.timing["steps_cpu_s"] = time.process_time() - cpu_steps  # this process only (not the workers)
         outcome.results_json = results_json(scene, plan, outcome, keys)
@@ -57,12 +61,17 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
 
         t_report, cpu_report = time.perf_counter(), cpu_seconds()
         bar.step("")
-        outcome.written = write_scene_outputs(out_dir, scene, outcome, reg, report=report, progress=bar.say)
+        outcome.written = write_scene_outputs(out_dir, scene, outcome, reg, report=report, progress=bar.say,
+                                              drawn=drawn)
+        if early is not None:
+            outcome.report_stats.update(early.stats())
         outcome.timing["report_s"] = time.perf_counter() - t_report
         # CPU time too (with the drawing workers'): on a shared machine the wall time says more
         # about the neighbours
         outcome.timing["report_cpu_s"] = cpu_seconds() - cpu_report
     finally:
+        if early is not None:
+            early.finish()  # a run that failed ends its drawing process too
         bar.close()
         store.close()
     outcome.timing["total_s"] = time.perf_counter() - t_start
@@ -71,15 +80,23 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
 
 
 
+def _early_part(stats: dict) -> str:
+    """', 60 of them while the steps ran (CPU 5.1 s)': sections drawn on the cores the steps left idle."""
+    n = stats.get("sections_drawn_early", 0)
+    return f", {n} of them while the steps ran (CPU {stats.get('early_cpu_s', 0):.1f} s)" if n else ""
+
+
 def timing_line(outcome: Outcome) -> str:
     """'steps 42.1 s (3 computed, 13 from the store); report 4.2 s: html 3.1 s (5 sections drawn,
-    21 from cache), workbook 1.1 s'."""
+    21 from cache), workbook 1.1 s'; sections drawn while the steps ran are counted among those
+    drawn, with their CPU time (not part of the report's CPU)."""
     t, r = outcome.timing, outcome.report_stats
     line = (f"timing: total {t.get('total_s', 0):.1f} s; plan {t.get('setup_s', 0):.1f} s; "
             f"steps {t.get('steps_s', 0):.1f} s ({len(outcome.executed)} computed, {len(outcome.cached)} from the store)")
     if r:
         line += (f"; report {t.get('report_s', 0):.1f} s (CPU {t.get('report_cpu_s', 0):.1f} s): "
                  f"html {r.get('report_html_s', 0):.1f} s "
-                 f"({r.get('sections_rendered', 0)} sections drawn, {r.get('sections_from_cache', 0)} from cache), "
+                 f"({r.get('sections_rendered', 0)} sections drawn{_early_part(r)}, "
+                 f"{r.get('sections_from_cache', 0)} from cache), "
                  f"workbook {r.get('workbook_s', 0):.1f} s{' (from cache)' if r.get('workbook_from_cache') else ''}")
     return line

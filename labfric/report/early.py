@@ -1,0 +1,167 @@
+"""Report sections drawn while a run's steps still compute.
+
+A step's report section depends only on that step's result (an input's only on its measurements)
+and on the code that draws it, which its fragment key covers (``labfric.report.page``); a result
+is final once its step has ended (the summary, which reads every step, is not a drawn section: it
+is written with the page). So the sections of finished steps can be drawn while later steps
+compute: a run's steps leave cores idle (most steps are short and wait on the few long ones, whose
+tails run alone), and a first report would otherwise draw every figure after the last step.
+
+``EarlyDrawing`` is the run's ``when_idle`` hook (``labfric.run.execute.execute_plans``): called in
+the run's main thread while a worker of the step pool is free. It forks one drawing process at a
+time for the sections of the steps finished so far that the fragment cache does not hold; that
+process inherits the results, the registry and the warm matplotlib (no pickling on the way in) and
+sends each section's HTML back as it is drawn. It runs under Linux's ``SCHED_IDLE`` policy: it is
+given a core only when no other process of the machine wants one, so it cannot take CPU from a
+step (or from a neighbour's work on a shared machine; there it simply draws less). When the last
+step ends, ``finish`` keeps what was sent and ends the process; the page draws the rest as before
+(``labfric.report.page.draw_sections``). The same code draws the same bytes in any process
+(the shared caches and the drawing shortcuts are byte-for-byte, ``tests/report``), so the page is
+the one that drawing everything at the end gives (tested).
+
+Where it does not apply: not Linux (the drawing workers fork only there), one report worker
+(``LABFRIC_REPORT_WORKERS=1``) or a serial run (no idle worker: the hook is never called).
+"""
+
+from __future__ import annotations
+
+import os
+import sys
+import time
+from typing import Any
+
+from labfric.report.cache import FragmentCache
+
+
+def _children_cpu_s() -> float:
+    import resource
+
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def _idle_priority() -> None:
+    """This process only on a core nothing else wants (Linux SCHED_IDLE); else the lowest nice."""
+    try:
+        os.sched_setscheduler(0, os.SCHED_IDLE, os.sched_param(0))
+    except (AttributeError, OSError):
+        try:
+            os.nice(19)
+        except OSError:
+            pass
+
+
+def _draw_early(reg, jobs: list[tuple[str, Any, str]], conn) -> None:
+    """The drawing process: each job's sections sent as (key, sections) once drawn."""
+    import gc
+
+    from labfric.report.page import COLLECT_EVERY_SECTIONS, _draw_one, _quiet_worker
+
+    _idle_priority()
+    _quiet_worker()  # silent, ends with the run, its collector off
+    for n, (kind, obj, key) in enumerate(jobs, start=1):
+        conn.send((key, _draw_one((reg, kind, obj))))
+        if n % COLLECT_EVERY_SECTIONS == 0:
+            gc.collect()
+    conn.close()
+
+
+class EarlyDrawing:
+    """The sections of a run's finished steps drawn on idle cores while its other steps compute
+    (the module's docstring); ``finish()`` returns them by fragment key for ``build_report_html``."""
+
+    def __init__(self, reg, scene, outcome):
+        from labfric.report.page import report_workers
+
+        self.reg, self.scene, self.outcome = reg, scene, outcome
+        self.drawn: dict[str, list[dict]] = {}
+        self.cpu_s = 0.0            # CPU of the drawing processes (they run on idle cores only)
+        self.processes = 0
+        self._given: set[str] = set()   # keys handed to a drawing process (drawn or being drawn)
+        self._drawer = None             # (process, receiving end) of the one drawing now
+        self._finished_seen = -1
+        self._cache = None
+        self.enabled = sys.platform.startswith("linux") and report_workers() > 1
+
+    def __call__(self) -> None:
+        """The ``when_idle`` hook: warm matplotlib once, take what was drawn, give the drawing
+        process the sections of newly finished steps when it is free."""
+        if not self.enabled:
+            return
+        from labfric.report.page import warm_report_drawing
+
+        warm_report_drawing()  # what every drawing process (here and at the end) inherits
+        self._receive()
+        finished = len(self.outcome.status)
+        if self._drawer is not None or finished == self._finished_seen:
+            return
+        self._finished_seen = finished
+        jobs = self._new_jobs()
+        if jobs:
+            self._start(jobs)
+
+    def _new_jobs(self) -> list[tuple[str, Any, str]]:
+        from labfric.report.page import planned_sections
+        from labfric.report.view import view_of_outcome
+
+        view = view_of_outcome(self.scene, self.outcome)
+        if self._cache is None:
+            self._cache = FragmentCache(view.cache_dir)
+        jobs = []
+        for kind, obj, key in planned_sections(view, self.reg):
+            if not key or key in self._given:
+                continue
+            self._given.add(key)
+            if self._cache.folder is not None and self._cache._path(key).is_file():
+                continue  # the page takes it from the cache
+            jobs.append((kind, obj, key))
+        return jobs
+
+    def _start(self, jobs: list[tuple[str, Any, str]]) -> None:
+        import gc
+        import multiprocessing as mp
+
+        context = mp.get_context("fork")
+        receive, send = context.Pipe(duplex=False)
+        process = context.Process(target=_draw_early, args=(self.reg, jobs, send), daemon=True,
+                                  name="labfric-early-drawing")
+        gc.freeze()  # what it inherits is neither scanned nor copied by its collections
+        try:
+            process.start()
+        except OSError:
+            receive.close()
+            self.enabled = False
+            return
+        finally:
+            gc.unfreeze()
+            send.close()  # the child holds the sending end: its end is this end's EOF
+        self.processes += 1
+        self._drawer = (process, receive)
+
+    def _receive(self, until_end: bool = False) -> None:
+        """Keep the sections sent so far (all of them until the process ends, with ``until_end``)."""
+        if self._drawer is None:
+            return
+        process, receive = self._drawer
+        try:
+            while until_end or receive.poll():
+                key, items = receive.recv()
+                self.drawn[key] = items
+        except (EOFError, OSError):  # it ended (a section cut off by its end is drawn by the page)
+            receive.close()
+            cpu0 = _children_cpu_s()
+            process.join()
+            self.cpu_s += _children_cpu_s() - cpu0
+            self._drawer = None
+
+    def finish(self) -> dict[str, list[dict]]:
+        """The last step has ended: keep what was drawn, end the drawing process (the section it is
+        drawing is drawn with the rest), and return the sections by fragment key."""
+        if self._drawer is not None:
+            self._receive()
+            self._drawer[0].kill()
+            self._receive(until_end=True)
+        return self.drawn
+
+    def stats(self) -> dict[str, float]:
+        return {"early_processes": self.processes, "early_cpu_s": self.cpu_s}
