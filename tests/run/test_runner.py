@@ -356,10 +356,12 @@ def test_progress_from_inside_a_step(tmp_path):
                                               "labfric: [1/2] hysteresis: executed (1.2 s)"]
 
 
-def test_a_pool_with_an_idle_worker_warms_the_report_once_while_steps_compute(scene_dir, registry, monkeypatch):
+def test_a_pool_with_an_idle_worker_calls_when_idle_in_this_process_while_steps_compute(scene_dir, registry, monkeypatch):
     """``execute_plans(when_idle=...)``: the two glass_transition steps depend only on one read, so
     after the read the 2-worker pool has one step in flight at some point with a worker free; the
-    callable runs exactly once, in this process, whatever the order; a serial run never calls it."""
+    callable runs in this process (at least once, then every IDLE_POLL_S while a worker is free:
+    the report's sections of finished steps are handed out from there), whatever the order; a
+    serial run never calls it."""
     import os
 
     from labfric.run.execute import execute_plans
@@ -370,7 +372,7 @@ def test_a_pool_with_an_idle_worker_warms_the_report_once_while_steps_compute(sc
 
     path = _write(scene_dir)
     scene = scene_from_toml(read_scene_toml(path), path)
-    for jobs, expected in ((2, 1), (1, 0)):
+    for jobs in (2, 1):
         calls = []
         plan = plan_scene(registry, scene, None)
         store = ResultStore(scene_dir / f"store{jobs}.sqlite")
@@ -379,4 +381,4 @@ def test_a_pool_with_an_idle_worker_warms_the_report_once_while_steps_compute(sc
                           when_idle=lambda: calls.append(os.getpid()))
         finally:
             store.close()
-        assert calls == [os.getpid()] * expected
+        assert set(calls) == ({os.getpid()} if jobs > 1 else set())

@@ -1,0 +1,157 @@
+"""Report sections drawn while a run's steps compute (``labfric.report.early``): the same bytes as
+drawing every section at the end, on an idle-priority process, and a drawing cut off by the last
+step's end loses nothing."""
+
+from __future__ import annotations
+
+import os
+import re
+import shutil
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.skipif(not sys.platform.startswith("linux"),
+                                reason="the report forks its drawing processes on Linux only")
+
+SCENE = """
+[scene]
+name = "early drawing"
+[[inputs]]
+id = "tsweep"
+file = "ares_trios_text_sweeps.txt"
+[steps.glass_transition]
+inputs = ["tsweep"]
+[steps.tg_wide]
+analysis = "glass_transition"
+inputs = ["tsweep"]
+params = { window = 5 }
+[outputs]
+results = ["glass_transition", "tg_wide"]
+"""
+
+
+@pytest.fixture
+def finished_run(tmp_path, samples, registry):
+    """A scene whose steps are computed (in this process) and not yet reported: its scene and outcome."""
+    from labfric.run.execute import execute_plans
+    from labfric.run.outcome import Outcome
+    from labfric.run.plan import plan_scene
+    from labfric.run.scene import read_scene_toml, scene_from_toml
+    from labfric.run.store import ResultStore
+
+    shutil.copyfile(samples / "ares_trios_text_sweeps.txt", tmp_path / "ares_trios_text_sweeps.txt")
+    path = tmp_path / "scene.toml"
+    path.write_text(SCENE)
+    scene = scene_from_toml(read_scene_toml(path), path)
+    plan = plan_scene(registry, scene, None)
+    outcome = Outcome(plan=plan, store_path=None)  # no store folder: no fragment cache either
+    store = ResultStore(tmp_path / "store.sqlite")
+    try:
+        execute_plans(registry, store, [(plan, scene, outcome)], jobs=1)
+    finally:
+        store.close()
+    return scene, outcome
+
+
+def _page_without_time(html: str) -> str:
+    return re.sub(r"<p>labfric [^<]*</p>", "", html)
+
+
+@pytest.fixture
+def normal_priority(monkeypatch):
+    """The drawing process at normal priority: on a busy test machine an idle-priority process may
+    wait long for a core, and what is tested here is what it draws."""
+    import labfric.report.early as early
+
+    monkeypatch.setenv("LABFRIC_REPORT_WORKERS", "2")
+    monkeypatch.setattr(early, "_idle_priority", lambda: None)
+
+
+def test_sections_drawn_early_are_the_bytes_drawn_at_the_end(finished_run, registry, normal_priority):
+    """The truth is the page as it was written before sections were drawn early: every section drawn
+    after the last step by the page's own drawing workers (``draw_sections``)."""
+    from labfric.report.early import EarlyDrawing
+    from labfric.report.page import build_report_html, planned_sections
+    from labfric.report.view import view_of_outcome
+
+    scene, outcome = finished_run
+    early = EarlyDrawing(registry, scene, outcome)
+    early()  # the run's hook: forks the drawing process for every finished step and input
+    early._receive(until_end=True)  # let it finish (a run would end it at its last step)
+    view = view_of_outcome(scene, outcome)
+    keys = [key for _, _, key in planned_sections(view, registry)]
+    assert len(keys) == 3 and set(early.drawn) == set(keys)  # two steps, one input
+    assert early.processes == 1 and early.cpu_s > 0
+    at_end = build_report_html(view_of_outcome(scene, outcome), reg=registry)
+    with_early = view_of_outcome(scene, outcome)
+    pipelined = build_report_html(with_early, reg=registry, drawn=early.drawn)
+    assert with_early.stats["sections_drawn_early"] == 3 and with_early.stats["sections_rendered"] == 3
+    assert _page_without_time(pipelined) == _page_without_time(at_end)
+    assert "<svg" in pipelined
+
+
+def test_a_drawing_cut_off_by_the_last_step_loses_no_section(finished_run, registry, normal_priority):
+    """``finish`` as soon as the drawing process started: whatever it sent is kept, the section it was
+    drawing (cut off mid-message, perhaps) is drawn with the rest; the page is the whole page."""
+    from labfric.report.early import EarlyDrawing
+    from labfric.report.page import build_report_html
+    from labfric.report.view import view_of_outcome
+
+    scene, outcome = finished_run
+    early = EarlyDrawing(registry, scene, outcome)
+    early()
+    drawn = early.finish()
+    assert early._drawer is None and len(drawn) < 3
+    view = view_of_outcome(scene, outcome)
+    page = build_report_html(view, reg=registry, drawn=drawn)
+    assert view.stats["sections_rendered"] == 3 and view.stats["sections_drawn_early"] == len(drawn)
+    assert page.count("<details class='sec'") == 3
+
+
+def test_the_drawing_process_runs_only_on_idle_cores(finished_run, registry, monkeypatch):
+    """It runs under SCHED_IDLE (no core taken from a step or a neighbour), not in this process, its
+    collector off as the page's drawing workers'."""
+    import gc
+
+    import labfric.report.page as page
+    from labfric.report.early import EarlyDrawing
+
+    monkeypatch.setenv("LABFRIC_REPORT_WORKERS", "2")
+    monkeypatch.setattr(page, "_draw_one", lambda job: [{"title": "t", "order": 0, "html": repr(
+        (os.getpid(), os.sched_getscheduler(0), gc.isenabled()))}])
+    scene, outcome = finished_run
+    early = EarlyDrawing(registry, scene, outcome)
+    early()
+    early._receive(until_end=True)
+    seen = {items[0]["html"] for items in early.drawn.values()}
+    assert len(early.drawn) == 3 and len(seen) == 1
+    pid, policy, collecting = eval(seen.pop())
+    assert pid != os.getpid() and policy == os.SCHED_IDLE and collecting is False
+
+
+def test_nothing_drawn_early_with_one_report_worker(finished_run, registry, monkeypatch):
+    """``LABFRIC_REPORT_WORKERS=1`` draws the report in the labfric process: no drawing process."""
+    from labfric.report.early import EarlyDrawing
+
+    monkeypatch.setenv("LABFRIC_REPORT_WORKERS", "1")
+    scene, outcome = finished_run
+    early = EarlyDrawing(registry, scene, outcome)
+    early()
+    assert early.finish() == {} and early.processes == 0
+
+
+def test_the_timing_line_counts_sections_drawn_while_the_steps_ran():
+    from types import SimpleNamespace
+
+    from labfric.run.runner import timing_line
+
+    outcome = SimpleNamespace(timing={"total_s": 10.0, "setup_s": 0.2, "steps_s": 7.0, "report_s": 2.0,
+                                      "report_cpu_s": 2.5},
+                              report_stats={"report_html_s": 1.0, "sections_rendered": 72, "sections_from_cache": 0,
+                                            "sections_drawn_early": 60, "early_cpu_s": 5.25, "workbook_s": 1.0},
+                              executed=["a"] * 51, cached=[])
+    assert "html 1.0 s (72 sections drawn, 60 of them while the steps ran (CPU 5.2 s), 0 from cache)" \
+        in timing_line(outcome)
+    outcome.report_stats["sections_drawn_early"] = 0
+    assert "html 1.0 s (72 sections drawn, 0 from cache)" in timing_line(outcome)
