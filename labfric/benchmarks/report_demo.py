@@ -34,7 +34,8 @@ def _run(reg, scene: Path, out: Path, only):
     outcome = run_scene(reg, scene, out=str(out), only=only, progress=False)
     t, r = outcome.timing, outcome.report_stats
     return outcome, [len(outcome.executed), len(outcome.cached), t["steps_s"], r.get("report_html_s", 0.0),
-                     r.get("report_html_cpu_s", 0.0), r.get("sections_rendered", 0), r.get("sections_from_cache", 0),
+                     r.get("report_html_cpu_s", 0.0), r.get("sections_rendered", 0),
+                     r.get("sections_drawn_early", 0), r.get("early_cpu_s", 0.0), r.get("sections_from_cache", 0),
                      r.get("workbook_s", 0.0), t["report_s"], t["total_s"]]
 
 
@@ -48,7 +49,7 @@ def run(quick: bool = False) -> list[Table]:
     table = Table(f"Report of the demo scene{' (quick: Tg, mastering, Prony, Yeoh, hysteresis, Wilhelmy)' if quick else ''}: "
                   "first run, cached rerun, one change",
                   ["run", "computed", "from_store", "steps_s", "report_html_s", "report_html_cpu_s", "sections_drawn",
-                   "sections_cached", "workbook_s", "writing_s", "total_s"])
+                   "drawn_early", "early_cpu_s", "sections_cached", "workbook_s", "writing_s", "total_s"])
     with tempfile.TemporaryDirectory(prefix="labfric-bench-report-") as tmp:
         data = Path(tmp) / "sample_data"
         shutil.copytree(sample_dir(), data, ignore=shutil.ignore_patterns("__pycache__", "*.py"))
@@ -92,6 +93,10 @@ def run(quick: bool = False) -> list[Table]:
                        f"{cached[-1] / first[-1]:.3f}")
     table.notes.append("sections_drawn: report sections rendered with their figures; sections_cached: taken "
                        "from the fragment cache by the step's key")
+    table.notes.append("drawn_early: of sections_drawn, those drawn while the steps still computed, by an "
+                       "idle-priority process on the cores the steps left free (labfric.report.early); early_cpu_s: "
+                       "its CPU time, which is not in report_html_cpu_s; on a machine busy with other work it "
+                       "draws little or nothing (it takes no core another process wants)")
     # judged on CPU time: on the shared machine the wall time mostly measures the neighbours
     # (both are printed); on a quiet machine the two agree
     table.target(f"cached rerun under {CACHED_RERUN_TARGET_S:g} s (own process, CPU time)",
@@ -106,7 +111,8 @@ def run(quick: bool = False) -> list[Table]:
     table.target(f"first run's report.html under {REPORT_WRITING_TARGET_S:g} s, {what} (wall time; meant for a "
                  "quiet machine)", html_first < REPORT_WRITING_TARGET_S,
                  f"{html_first:.1f} s wall at load average {load:.1f} on {os.cpu_count()} cores; "
-                 f"{html_first_cpu:.1f} s CPU over this process and {workers} worker(s)")
+                 f"{html_first_cpu:.1f} s CPU over this process and {workers} worker(s), "
+                 f"{first[6]} section(s) drawn while the steps ran ({first[7]:.1f} s CPU)")
     table.target("one change draws only the changed step's sections",
                  changed_outcome.executed == ["wilhelmy"] and changed[5] == 1,
                  f"computed {', '.join(changed_outcome.executed) or 'nothing'}, {changed[5]} section(s) drawn")
