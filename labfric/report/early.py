@@ -13,9 +13,11 @@ time for the sections of the steps finished so far that the fragment cache does 
 process inherits the results, the registry and the warm matplotlib (no pickling on the way in) and
 sends each section's HTML back as it is drawn. It runs under Linux's ``SCHED_IDLE`` policy: it is
 given a core only when no other process of the machine wants one, so it cannot take CPU from a
-step (or from a neighbour's work on a shared machine; there it simply draws less). When the last
-step ends, ``finish`` keeps what was sent and ends the process; the page draws the rest as before
-(``labfric.report.page.draw_sections``). The same code draws the same bytes in any process
+step (or from a neighbour's work on a shared machine; there it simply draws less). The same process
+makes each finished step's workbook sheet (``labfric.report.workbook.sheets_of_result``, keyed
+by the step's key and its place among the results). When the last step ends, ``finish`` keeps
+what was sent and ends the process; the page draws the rest as before
+(``labfric.report.page.draw_sections``) and the workbook makes the sheets it was not given. The same code draws the same bytes in any process
 (the shared caches and the drawing shortcuts are byte-for-byte, ``tests/report``), so the page is
 the one that drawing everything at the end gives (tested).
 
@@ -51,17 +53,26 @@ def _idle_priority() -> None:
             pass
 
 
-def _draw_early(reg, jobs: list[tuple[str, Any, str]], conn) -> None:
-    """The drawing process: each job's sections sent as (key, sections) once drawn."""
+def _draw_early(reg, jobs: list[tuple[str, Any, str, tuple | None]], conn) -> None:
+    """The drawing process: each job's sections sent as (key, sections, sheet place, sheets) once
+    drawn (a step's workbook sheets made too, ``labfric.report.workbook.sheets_of_result``)."""
     import gc
 
     from labfric.report.page import COLLECT_EVERY_SECTIONS, _draw_one, _quiet_worker
+    from labfric.report.workbook import sheets_of_result
 
     _idle_priority()
     _quiet_worker()  # silent, ends with the run, its collector off
-    for n, (kind, obj, key) in enumerate(jobs, start=1):
-        conn.send((key, _draw_one((reg, kind, obj))))
-        if n % COLLECT_EVERY_SECTIONS == 0:
+    for count, (kind, obj, key, place) in enumerate(jobs, start=1):
+        items = _draw_one((reg, kind, obj))
+        sheets = None
+        if place is not None:
+            try:
+                sheets = sheets_of_result(place[1], obj.name, obj.result)
+            except Exception:  # the workbook makes it again, and says what is wrong
+                sheets = None
+        conn.send((key, items, place, sheets))
+        if count % COLLECT_EVERY_SECTIONS == 0:
             gc.collect()
     conn.close()
 
@@ -75,6 +86,8 @@ class EarlyDrawing:
 
         self.reg, self.scene, self.outcome = reg, scene, outcome
         self.drawn: dict[str, list[dict]] = {}
+        #: workbook sheets of finished steps by (step key, place among the results, step name)
+        self.sheets: dict[tuple[str, int, str], list] = {}
         self.cpu_s = 0.0            # CPU of the drawing processes (they run on idle cores only)
         self.processes = 0
         self._given: set[str] = set()   # keys handed to a drawing process (drawn or being drawn)
@@ -100,22 +113,36 @@ class EarlyDrawing:
         if jobs:
             self._start(jobs)
 
-    def _new_jobs(self) -> list[tuple[str, Any, str]]:
+    def _new_jobs(self) -> list[tuple[str, Any, str, tuple | None]]:
         from labfric.report.page import planned_sections
         from labfric.report.view import view_of_outcome
 
         view = view_of_outcome(self.scene, self.outcome)
         if self._cache is None:
             self._cache = FragmentCache(view.cache_dir)
+        places = self._sheet_places(view)
         jobs = []
         for kind, obj, key in planned_sections(view, self.reg):
             if not key or key in self._given:
                 continue
             self._given.add(key)
             if self._cache.folder is not None and self._cache._path(key).is_file():
-                continue  # the page takes it from the cache
-            jobs.append((kind, obj, key))
+                continue  # the page takes it from the cache (and the workbook its sheets)
+            jobs.append((kind, obj, key, places.get(obj.name) if kind == "step" and obj.key else None))
         return jobs
+
+    def _sheet_places(self, view) -> dict[str, tuple[str, int, str]]:
+        """Each analysis step's place among the workbook's results as it will be if the steps
+        still to come all give results (one that fails moves the places after it: those sheets are
+        then made again by the workbook, as a place is part of their key)."""
+        failed = {name for name, status in self.outcome.status.items() if status in ("failed", "skipped")}
+        places, n = {}, 0
+        for step in view.steps:
+            if step.is_read or step.name in failed:
+                continue
+            n += 1
+            places[step.name] = (step.key, n, step.name)
+        return places
 
     def _start(self, jobs: list[tuple[str, Any, str]]) -> None:
         import gc
@@ -145,8 +172,10 @@ class EarlyDrawing:
         process, receive = self._drawer
         try:
             while until_end or receive.poll():
-                key, items = receive.recv()
+                key, items, place, sheets = receive.recv()
                 self.drawn[key] = items
+                if place is not None and sheets is not None:
+                    self.sheets[place] = sheets
         except (EOFError, OSError):  # it ended (a section cut off by its end is drawn by the page)
             receive.close()
             cpu0 = _children_cpu_s()

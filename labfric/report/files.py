@@ -46,9 +46,10 @@ def _workbook_key(view: RunView) -> str:
 
 
 def write_report_files(out_dir: Path, view: RunView, reg, progress=None,
-                       drawn: dict[str, list[dict]] | None = None) -> list[Path]:
+                       drawn: dict[str, list[dict]] | None = None, sheets: dict | None = None) -> list[Path]:
     """report.html and results.xlsx of a run view (the workbook is copied from the cache when the
-    run is the same as one already written); ``drawn``: sections drawn already, by fragment key."""
+    run is the same as one already written); ``drawn``: sections drawn already, by fragment key,
+    ``sheets``: workbook sheets made already (``labfric.report.early``)."""
     import shutil
 
     from labfric.report.workbook import write_workbook
@@ -70,7 +71,7 @@ def write_report_files(out_dir: Path, view: RunView, reg, progress=None,
             shutil.copyfile(cached, tmp)
         view.stats["workbook_from_cache"] = True
     else:
-        write_workbook(path, view, summaries_of(view, reg), cache_dir=view.cache_dir)
+        write_workbook(path, view, summaries_of(view, reg), cache_dir=view.cache_dir, prepared=sheets)
         view.stats["workbook_from_cache"] = False
         if cached is not None:
             try:
@@ -84,13 +85,13 @@ def write_report_files(out_dir: Path, view: RunView, reg, progress=None,
 
 
 def write_scene_outputs(out_dir: Path, scene, outcome, reg, report: bool = True, progress=None,
-                        drawn: dict[str, list[dict]] | None = None) -> list[Path]:
+                        drawn: dict[str, list[dict]] | None = None, sheets: dict | None = None) -> list[Path]:
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     written = []
     if report:
         view = view_of_outcome(scene, outcome)
-        written += write_report_files(out_dir, view, reg, progress=progress, drawn=drawn)
+        written += write_report_files(out_dir, view, reg, progress=progress, drawn=drawn, sheets=sheets)
         outcome.report_stats = dict(view.stats)
     written.append(write_text(out_dir / "results.json", json.dumps(outcome.results_json, indent=2,
                                                                    ensure_ascii=False)))

@@ -162,9 +162,40 @@ def _equal(a: Any, b: Any) -> bool:
         return False
 
 
-def write_workbook(path: Path, view, summaries: dict[str, list], cache_dir: Path | None = None) -> None:
+def sheets_of_result(n: int, name: str, result) -> list[tuple[str, str, str]]:
+    """The sheet of the ``n``-th result (step ``name``): (title, sheet XML, what it holds). It
+    depends on the result alone (and its place ``n``), so a run may make it as soon as the step
+    has ended (``labfric.report.early``)."""
+    data = dict(result.data)
+    if result.warnings:
+        data["warnings"] = list(result.warnings)
+    scalars, record_lists = flatten(data)
+    # one sheet per step: every scalar, then its tables and lists of records stacked below
+    parts = []
+    for field_key, records in record_lists:
+        if _same_as_a_table(records, result.tables) is not None:
+            continue  # the table below holds these very rows
+        header, rows = _table_rows(records)
+        parts.append((f"result field {field_key}", header, rows))
+    for tname, frame in result.tables.items():
+        parts.append((f"table {tname}", [str(c) for c in frame.columns],
+                      [list(r) for r in frame.itertuples(index=False)]))
+    rows, bold, starts = stacked(parts)
+    first = [[k, v] for k, v in scalars]
+    shift = len(first)
+    step_book = Book()
+    step_book.sheet(f"{n} {name}", ["key", "value"], first + rows, widths=[48, 24] + [16] * 30,
+                    bold_rows=frozenset(b + shift for b in bold))
+    what = "every scalar of the result, flattened" + "".join(
+        f"; {title} from row {start + shift}" for (title, _, _), start in zip(parts, starts))
+    return [(title, xml, what) for title, xml in step_book.sheets]
+
+
+def write_workbook(path: Path, view, summaries: dict[str, list], cache_dir: Path | None = None,
+                   prepared: dict | None = None) -> None:
     """``view``: a ``labfric.report.RunView``; ``summaries``: step -> its headline rows. With
-    ``cache_dir``, each result's sheets are kept there by the step's key and reused."""
+    ``cache_dir``, each result's sheets are kept there by the step's key and reused; ``prepared``:
+    sheets made already, by (step key, n, step name) (a run's, while its steps computed)."""
     book = Book()
     # summary: the same key results as the report's summary, one row per value
     rows = []
@@ -182,42 +213,21 @@ def write_workbook(path: Path, view, summaries: dict[str, list], cache_dir: Path
                  s.seconds, s.error] for s in view.steps]
     run_sheet = ("run", ["step", "status", "analysis", "version", "compute_time_s", "message"], run_rows)
 
-    per_result: list[tuple[str, list, list]] = []
-    for n, (name, result) in enumerate(view.results.items(), start=1):
-        data = dict(result.data)
-        if result.warnings:
-            data["warnings"] = list(result.warnings)
-        scalars, record_lists = flatten(data)
-        per_result.append((name, scalars, record_lists))
-
     planned: list[tuple[str, str, str]] = []  # (sheet name, step, what)
     result_sheets: list[tuple[str, str]] = []
     steps_by_name = {st.name: st for st in view.steps}
-    for n, ((name, scalars, record_lists), result) in enumerate(zip(per_result, view.results.values()), start=1):
+    prepared = prepared or {}
+    for n, (name, result) in enumerate(view.results.items(), start=1):
         key = steps_by_name[name].key if name in steps_by_name else ""
-        cached = _cached_sheets(cache_dir, key, n, name)
-        if cached is None:
-            # one sheet per step: every scalar, then its tables and lists of records stacked below
-            parts = []
-            for field_key, records in record_lists:
-                if _same_as_a_table(records, result.tables) is not None:
-                    continue  # the table below holds these very rows
-                header, rows = _table_rows(records)
-                parts.append((f"result field {field_key}", header, rows))
-            for tname, frame in result.tables.items():
-                parts.append((f"table {tname}", [str(c) for c in frame.columns],
-                              [list(r) for r in frame.itertuples(index=False)]))
-            rows, bold, starts = stacked(parts)
-            first = [[k, v] for k, v in scalars]
-            shift = len(first)
-            step_book = Book()
-            step_book.sheet(f"{n} {name}", ["key", "value"], first + rows, widths=[48, 24] + [16] * 30,
-                            bold_rows=frozenset(b + shift for b in bold))
-            what = "every scalar of the result, flattened" + "".join(
-                f"; {title} from row {start + shift}" for (title, _, _), start in zip(parts, starts))
-            cached = [(title, xml, what) for title, xml in step_book.sheets]
-            _store_sheets(cache_dir, key, n, name, cached)
-        for title, xml, what in cached:
+        sheets = prepared.get((key, n, name)) if key else None
+        if sheets is not None:
+            _store_sheets(cache_dir, key, n, name, sheets)
+        else:
+            sheets = _cached_sheets(cache_dir, key, n, name)
+        if sheets is None:
+            sheets = sheets_of_result(n, name, result)
+            _store_sheets(cache_dir, key, n, name, sheets)
+        for title, xml, what in sheets:
             planned.append((title, name, what))
             result_sheets.append((title, xml))
 

@@ -62,7 +62,7 @@ def run_scene(reg, scene_path, out: str | None = None, only: list[str] | None = 
         t_report, cpu_report = time.perf_counter(), cpu_seconds()
         bar.step("")
         outcome.written = write_scene_outputs(out_dir, scene, outcome, reg, report=report, progress=bar.say,
-                                              drawn=drawn)
+                                              drawn=drawn, sheets=early.sheets if early is not None else None)
         if early is not None:
             outcome.report_stats.update(early.stats())
         outcome.timing["report_s"] = time.perf_counter() - t_report

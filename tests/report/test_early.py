@@ -91,6 +91,35 @@ def test_sections_drawn_early_are_the_bytes_drawn_at_the_end(finished_run, regis
     assert "<svg" in pipelined
 
 
+def test_workbook_sheets_made_early_are_those_the_workbook_makes(finished_run, registry, normal_priority, tmp_path):
+    """Each finished step's sheet, made by the drawing process under (step key, place, name), is the
+    sheet the workbook makes for that step at the end, at the same place; given them, the workbook
+    is the same file content."""
+    import zipfile
+
+    from labfric.report.early import EarlyDrawing
+    from labfric.report.files import summaries_of
+    from labfric.report.view import view_of_outcome
+    from labfric.report.workbook import sheets_of_result, write_workbook
+
+    scene, outcome = finished_run
+    early = EarlyDrawing(registry, scene, outcome)
+    early()
+    early._receive(until_end=True)
+    view = view_of_outcome(scene, outcome)
+    at_end = {(view.steps[[s.name for s in view.steps].index(name)].key, n, name): sheets_of_result(n, name, result)
+              for n, (name, result) in enumerate(view.results.items(), start=1)}
+    assert len(at_end) == 2 and {k: [tuple(x) for x in v] for k, v in early.sheets.items()} == at_end
+
+    def sheets_in(path):
+        with zipfile.ZipFile(path) as book:
+            return {n: book.read(n) for n in book.namelist()}
+
+    write_workbook(tmp_path / "given.xlsx", view, summaries_of(view, registry), prepared=early.sheets)
+    write_workbook(tmp_path / "made.xlsx", view, summaries_of(view, registry))
+    assert sheets_in(tmp_path / "given.xlsx") == sheets_in(tmp_path / "made.xlsx")
+
+
 def test_a_drawing_cut_off_by_the_last_step_loses_no_section(finished_run, registry, normal_priority):
     """``finish`` as soon as the drawing process started: whatever it sent is kept, the section it was
     drawing (cut off mid-message, perhaps) is drawn with the rest; the page is the whole page."""
