@@ -97,13 +97,16 @@ class EarlyDrawing:
         self.enabled = sys.platform.startswith("linux") and report_workers() > 1
 
     def __call__(self) -> None:
-        """The ``when_idle`` hook: warm matplotlib once, take what was drawn, give the drawing
-        process the sections of newly finished steps when it is free."""
+        """The ``when_idle`` hook: warm matplotlib (a part per call), take what was drawn, give the
+        drawing process the sections of newly finished steps when it is free."""
         if not self.enabled:
             return
-        from labfric.report.page import warm_report_drawing
+        from labfric.report.page import warm_report_drawing_part
 
-        warm_report_drawing()  # what every drawing process (here and at the end) inherits
+        # what every drawing process (here and at the end) inherits, one part per idle moment:
+        # meanwhile this thread collects no finished step
+        if not warm_report_drawing_part():
+            return
         self._receive()
         finished = len(self.outcome.status)
         if self._drawer is not None or finished == self._finished_seen:

@@ -214,7 +214,7 @@ def draw_sections(reg, jobs: list[tuple[str, Any]]) -> list[list[dict]]:
 
 
 _WARM: list = []  # True once matplotlib is warm in this process
-_LABELS_WARM: list = []  # True once warm_report_drawing has parsed the log tick labels
+_LABELS_WARM: list = []  # one True per axis of _LABEL_AXES whose tick labels are parsed
 
 
 def warm_matplotlib() -> None:
@@ -236,25 +236,41 @@ def warm_report_drawing() -> None:
     parsing its own (81 parses, 0.67 s of CPU in one process for the demo). For a caller with idle
     time before the report, a run waiting for its step workers (``labfric.run.runner``): in the
     report's own path it would only move the parsing in front of the fork."""
-    warm_matplotlib()
-    if _LABELS_WARM:
-        return
+    while not warm_report_drawing_part():
+        pass
+
+
+#: the log axes whose tick labels warm_report_drawing parses, one per part: (x, y) of their lower
+#: left corner; four decades per axis, each labelled
+_LABEL_AXES = tuple((10.0 ** (-20 + 8 * i), 10.0 ** (-16 + 8 * i)) for i in range(4))
+
+
+def warm_report_drawing_part() -> bool:
+    """One part of ``warm_report_drawing`` (matplotlib, then the tick labels of one axis at a time:
+    0.55 s, then about 0.17 s each), True once all are done: a run calls it in the idle moments of
+    its main thread, which meanwhile collects no finished step and starts no new one."""
+    if not _WARM:
+        warm_matplotlib()
+        return False
+    if len(_LABELS_WARM) >= len(_LABEL_AXES):
+        return True
     from matplotlib.figure import Figure
     from matplotlib.ticker import LogLocator
 
     from labfric.report.figures import to_svg
 
-    fig = Figure(figsize=(8, 4))
-    for i, ax in enumerate(fig.subplots(1, 4).flat):
-        x, y = 10.0 ** (-20 + 8 * i), 10.0 ** (-16 + 8 * i)   # four decades per axis: each labelled
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlim(x, x * 1e4)
-        ax.set_ylim(y, y * 1e4)
-        for axis in (ax.xaxis, ax.yaxis):   # a label at every decade, however short the axis
-            axis.set_major_locator(LogLocator(numticks=10))
+    x, y = _LABEL_AXES[len(_LABELS_WARM)]
+    fig = Figure(figsize=(2, 4))
+    ax = fig.subplots()
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(x, x * 1e4)
+    ax.set_ylim(y, y * 1e4)
+    for axis in (ax.xaxis, ax.yaxis):   # a label at every decade, however short the axis
+        axis.set_major_locator(LogLocator(numticks=10))
     to_svg(fig)
     _LABELS_WARM.append(True)
+    return len(_LABELS_WARM) >= len(_LABEL_AXES)
 
 
 def _warm_matplotlib() -> None:

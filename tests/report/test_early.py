@@ -51,6 +51,9 @@ def finished_run(tmp_path, samples, registry):
         execute_plans(registry, store, [(plan, scene, outcome)], jobs=1)
     finally:
         store.close()
+    from labfric.report.page import warm_report_drawing
+
+    warm_report_drawing()  # as a run's first idle moments do, part by part: the hook's next call forks
     return scene, outcome
 
 
@@ -157,6 +160,17 @@ def test_the_drawing_process_runs_only_on_idle_cores(finished_run, registry, mon
     assert len(early.drawn) == 3 and len(seen) == 1
     pid, policy, collecting = eval(seen.pop())
     assert pid != os.getpid() and policy == os.SCHED_IDLE and collecting is False
+
+
+def test_the_warm_up_comes_in_parts_one_per_idle_moment(monkeypatch):
+    """Each part holds the run's main thread a short while (no step is collected meanwhile): the
+    first imports matplotlib, each next parses the tick labels of one log axis (four), then done."""
+    import labfric.report.page as page
+
+    page.warm_matplotlib()
+    monkeypatch.setattr(page, "_LABELS_WARM", [])  # as before a run's first idle moment, matplotlib warm
+    parts = [page.warm_report_drawing_part() for _ in range(5)]
+    assert parts == [False, False, False, True, True] and len(page._LABELS_WARM) == 4
 
 
 def test_nothing_drawn_early_with_one_report_worker(finished_run, registry, monkeypatch):
