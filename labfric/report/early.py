@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import os
 import sys
-import time
 from typing import Any
 
 from labfric.report.cache import FragmentCache
