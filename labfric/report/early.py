@@ -92,19 +92,16 @@ class EarlyDrawing:
         self._given: set[str] = set()   # keys handed to a drawing process (drawn or being drawn)
         self._drawer = None             # (process, receiving end) of the one drawing now
         self._finished_seen = -1
+        self._warming = None            # the thread warming matplotlib, while one part runs
         self._cache = None
         self.enabled = sys.platform.startswith("linux") and report_workers() > 1
 
     def __call__(self) -> None:
-        """The ``when_idle`` hook: warm matplotlib (a part per call), take what was drawn, give the
-        drawing process the sections of newly finished steps when it is free."""
+        """The ``when_idle`` hook: warm matplotlib (a part per idle moment, in a thread), take what
+        was drawn, give the drawing process the sections of newly finished steps when it is free."""
         if not self.enabled:
             return
-        from labfric.report.page import warm_report_drawing_part
-
-        # what every drawing process (here and at the end) inherits, one part per idle moment:
-        # meanwhile this thread collects no finished step
-        if not warm_report_drawing_part():
+        if not self._warm():
             return
         self._receive()
         finished = len(self.outcome.status)
@@ -114,6 +111,36 @@ class EarlyDrawing:
         jobs = self._new_jobs()
         if jobs:
             self._start(jobs)
+
+    def _warm(self) -> bool:
+        """True once matplotlib is warm in this process (what every drawing process, early or at
+        the end, inherits); else its next part is begun in a thread of its own, one part per idle
+        moment. Not in this (the main) thread: held there for 0.8 s (the imports), it collected no
+        finished step meanwhile, and the steps waiting for one started that much later (measured
+        on the demo: prony's dependents, on the way to the granite step). No process is forked
+        while a part runs (a fork while a thread imports could give the child a held import lock)."""
+        from labfric.report.page import report_drawing_warm, warm_report_drawing_part
+
+        if self._warming is not None:
+            if self._warming.is_alive():
+                return False
+            self._warming.join()
+            self._warming = None
+        if report_drawing_warm():
+            return True
+        if not self.enabled:
+            return False
+        import threading
+
+        def part() -> None:
+            try:
+                warm_report_drawing_part()
+            except Exception:  # the report warms or fails on its own later; nothing early then
+                self.enabled = False
+
+        self._warming = threading.Thread(target=part, name="labfric-report-warm-up", daemon=True)
+        self._warming.start()
+        return False
 
     def _new_jobs(self) -> list[tuple[str, Any, str, tuple | None]]:
         from labfric.report.page import planned_sections
@@ -188,6 +215,9 @@ class EarlyDrawing:
     def finish(self) -> dict[str, list[dict]]:
         """The last step has ended: keep what was drawn, end the drawing process (the section it is
         drawing is drawn with the rest), and return the sections by fragment key."""
+        if self._warming is not None:  # the part under way ends before the report's workers fork
+            self._warming.join()
+            self._warming = None
         if self._drawer is not None:
             self._receive()
             self._drawer[0].kill()

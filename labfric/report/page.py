@@ -245,10 +245,16 @@ def warm_report_drawing() -> None:
 _LABEL_AXES = tuple((10.0 ** (-20 + 8 * i), 10.0 ** (-16 + 8 * i)) for i in range(4))
 
 
+def report_drawing_warm() -> bool:
+    """Whether ``warm_report_drawing`` is done in this process."""
+    return bool(_WARM) and len(_LABELS_WARM) >= len(_LABEL_AXES)
+
+
 def warm_report_drawing_part() -> bool:
     """One part of ``warm_report_drawing`` (matplotlib, then the tick labels of one axis at a time:
-    0.55 s, then about 0.17 s each), True once all are done: a run calls it in the idle moments of
-    its main thread, which meanwhile collects no finished step and starts no new one."""
+    0.55 s, then about 0.17 s each), True once all are done: a run does one part at a time, each
+    begun in an idle moment (``labfric.report.early``), so that the warm-up takes no core a step
+    could use for long."""
     if not _WARM:
         warm_matplotlib()
         return False

@@ -173,6 +173,39 @@ def test_the_warm_up_comes_in_parts_one_per_idle_moment(monkeypatch):
     assert parts == [False, False, False, True, True] and len(page._LABELS_WARM) == 4
 
 
+def test_the_warm_up_runs_beside_the_run_s_main_thread(finished_run, registry, normal_priority, monkeypatch):
+    """An idle moment begins a part of the warm-up in a thread and returns at once (the run's main
+    thread goes on collecting finished steps); nothing is forked while a part runs; once warm, the
+    next idle moment forks the drawing process."""
+    import threading
+    import time
+
+    import labfric.report.page as page
+    from labfric.report.early import EarlyDrawing
+
+    parts, warm = [], []
+
+    def part():
+        time.sleep(0.3)
+        parts.append(threading.current_thread().name)
+        warm.append(True)
+        return True
+
+    monkeypatch.setattr(page, "report_drawing_warm", lambda: bool(warm))
+    monkeypatch.setattr(page, "warm_report_drawing_part", part)
+    scene, outcome = finished_run
+    early = EarlyDrawing(registry, scene, outcome)
+    t0 = time.perf_counter()
+    early()
+    assert time.perf_counter() - t0 < 0.2 and early._warming is not None and early.processes == 0
+    early()  # the part still runs: nothing forked
+    assert early.processes == 0
+    early._warming.join()
+    early()
+    assert parts == ["labfric-report-warm-up"] and early.processes == 1
+    early.finish()
+
+
 def test_nothing_drawn_early_with_one_report_worker(finished_run, registry, monkeypatch):
     """``LABFRIC_REPORT_WORKERS=1`` draws the report in the labfric process: no drawing process."""
     from labfric.report.early import EarlyDrawing
