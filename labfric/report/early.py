@@ -218,8 +218,8 @@ class EarlyDrawing:
         if self._warming is not None:  # the part under way ends before the report's workers fork
             self._warming.join()
             self._warming = None
-        if self._drawer is not None:
-            self._receive()
+        self._receive()
+        if self._drawer is not None:  # still drawing (it may have ended since the last look)
             self._drawer[0].kill()
             self._receive(until_end=True)
         return self.drawn

@@ -141,6 +141,22 @@ def test_a_drawing_cut_off_by_the_last_step_loses_no_section(finished_run, regis
     assert page.count("<details class='sec'") == 3
 
 
+def test_finish_after_the_drawing_process_ended_by_itself(finished_run, registry, normal_priority):
+    """The drawing process drew everything and ended before the last step did: finish keeps it all."""
+    from labfric.report.early import EarlyDrawing
+
+    scene, outcome = finished_run
+    early = EarlyDrawing(registry, scene, outcome)
+    early()
+    process, receive = early._drawer
+    while len(early.drawn) < 3:  # what the run's idle moments would have taken
+        key, items, _, _ = receive.recv()
+        early.drawn[key] = items
+    process.join(timeout=60)
+    assert process.exitcode == 0  # it ended; finish finds the end of its pipe
+    assert len(early.finish()) == 3 and early._drawer is None
+
+
 def test_the_drawing_process_runs_only_on_idle_cores(finished_run, registry, monkeypatch):
     """It runs under SCHED_IDLE (no core taken from a step or a neighbour), not in this process, its
     collector off as the page's drawing workers'."""
