@@ -21,6 +21,14 @@ what was sent and ends the process; the page draws the rest as before
 (the shared caches and the drawing shortcuts are byte-for-byte, ``tests/report``), so the page is
 the one that drawing everything at the end gives (tested).
 
+Measured (``labfric bench report``, the demo's first run, load 0.2-0.7 on 2 cores, 2026-12-24):
+steps 6.8 s, report.html 3.8 s (7.4 s CPU over the process and its 2 workers), 2 of the 72
+sections drawn while the steps ran (0.65 s CPU): on the demo the idle core time is mostly the
+granite step's tail (about 2 s quiet), and the report's warm-up (matplotlib and the log tick
+labels, 1.2 s CPU, ``labfric.report.page.warm_report_drawing``) takes it first, as it should (it
+would otherwise sit in front of the drawing workers); what is drawn early grows with the idle
+time a scene leaves. Under load (other work on both cores) nothing is drawn early, by design.
+
 Where it does not apply: not Linux (the drawing workers fork only there), one report worker
 (``LABFRIC_REPORT_WORKERS=1``) or a serial run (no idle worker: the hook is never called).
 """
