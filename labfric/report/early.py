@@ -84,6 +84,17 @@ def _draw_early(reg, jobs: list[tuple[str, Any, str, tuple | None]], conn) -> No
     conn.close()
 
 
+def _read_all(receive, inbox: list) -> None:
+    """Every message of a drawing process into ``inbox``, until its end of the pipe closes."""
+    try:
+        while True:
+            inbox.append(receive.recv())
+    except (EOFError, OSError):  # its end, or a message cut off by it
+        pass
+    finally:
+        receive.close()
+
+
 class EarlyDrawing:
     """The sections of a run's finished steps drawn on idle cores while its other steps compute
     (the module's docstring); ``finish()`` returns them by fragment key for ``build_report_html``."""
@@ -98,7 +109,7 @@ class EarlyDrawing:
         self.cpu_s = 0.0            # CPU of the drawing processes (they run on idle cores only)
         self.processes = 0
         self._given: set[str] = set()   # keys handed to a drawing process (drawn or being drawn)
-        self._drawer = None             # (process, receiving end) of the one drawing now
+        self._drawer = None             # (process, reader thread, inbox) of the one drawing now
         self._finished_seen = -1
         self._warming = None            # the thread warming matplotlib, while one part runs
         self._cache = None
@@ -200,21 +211,32 @@ class EarlyDrawing:
             gc.unfreeze()
             send.close()  # the child holds the sending end: its end is this end's EOF
         self.processes += 1
-        self._drawer = (process, receive)
+        # read by a thread of its own: a section larger than the pipe's buffer arrives in pieces,
+        # as the idle-priority process gets a core; this thread must never wait on that (it
+        # collects the finished steps). No process is forked while a reader runs (it ends with
+        # its drawing process's end of the pipe).
+        import threading
+
+        inbox: list = []
+        reader = threading.Thread(target=_read_all, args=(receive, inbox), daemon=True,
+                                  name="labfric-early-drawing-reader")
+        reader.start()
+        self._drawer = (process, reader, inbox)
 
     def _receive(self, until_end: bool = False) -> None:
-        """Keep the sections sent so far (all of them until the process ends, with ``until_end``)."""
+        """Keep the sections received so far (all of them until the process ends, with ``until_end``)."""
         if self._drawer is None:
             return
-        process, receive = self._drawer
-        try:
-            while until_end or receive.poll():
-                key, items, place, sheets = receive.recv()
-                self.drawn[key] = items
-                if place is not None and sheets is not None:
-                    self.sheets[place] = sheets
-        except (EOFError, OSError):  # it ended (a section cut off by its end is drawn by the page)
-            receive.close()
+        process, reader, inbox = self._drawer
+        if until_end:
+            reader.join()
+        ended = not reader.is_alive()
+        while inbox:
+            key, items, place, sheets = inbox.pop(0)
+            self.drawn[key] = items
+            if place is not None and sheets is not None:
+                self.sheets[place] = sheets
+        if ended:  # its end of the pipe closed (a section cut off by its end is drawn by the page)
             cpu0 = _children_cpu_s()
             process.join()
             self.cpu_s += _children_cpu_s() - cpu0

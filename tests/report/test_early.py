@@ -148,12 +148,10 @@ def test_finish_after_the_drawing_process_ended_by_itself(finished_run, registry
     scene, outcome = finished_run
     early = EarlyDrawing(registry, scene, outcome)
     early()
-    process, receive = early._drawer
-    while len(early.drawn) < 3:  # what the run's idle moments would have taken
-        key, items, _, _ = receive.recv()
-        early.drawn[key] = items
+    process, reader, _ = early._drawer
+    reader.join(timeout=60)  # everything it sent was read, and its end of the pipe closed
     process.join(timeout=60)
-    assert process.exitcode == 0  # it ended; finish finds the end of its pipe
+    assert process.exitcode == 0 and early._drawer is not None  # not looked at since it ended
     assert len(early.finish()) == 3 and early._drawer is None
 
 
