@@ -214,7 +214,7 @@ def draw_sections(reg, jobs: list[tuple[str, Any]]) -> list[list[dict]]:
 
 
 _WARM: list = []  # True once matplotlib is warm in this process
-_LABELS_WARM: list = []  # True once warm_report_drawing has parsed the log tick labels
+_LABELS_WARM: list = []  # one True per axis of _LABEL_AXES whose tick labels are parsed
 
 
 def warm_matplotlib() -> None:
@@ -236,25 +236,47 @@ def warm_report_drawing() -> None:
     parsing its own (81 parses, 0.67 s of CPU in one process for the demo). For a caller with idle
     time before the report, a run waiting for its step workers (``labfric.run.runner``): in the
     report's own path it would only move the parsing in front of the fork."""
-    warm_matplotlib()
-    if _LABELS_WARM:
-        return
+    while not warm_report_drawing_part():
+        pass
+
+
+#: the log axes whose tick labels warm_report_drawing parses, one per part: (x, y) of their lower
+#: left corner; four decades per axis, each labelled
+_LABEL_AXES = tuple((10.0 ** (-20 + 8 * i), 10.0 ** (-16 + 8 * i)) for i in range(4))
+
+
+def report_drawing_warm() -> bool:
+    """Whether ``warm_report_drawing`` is done in this process."""
+    return bool(_WARM) and len(_LABELS_WARM) >= len(_LABEL_AXES)
+
+
+def warm_report_drawing_part() -> bool:
+    """One part of ``warm_report_drawing`` (matplotlib, then the tick labels of one axis at a time:
+    0.55 s, then about 0.17 s each), True once all are done: a run does one part at a time, each
+    begun in an idle moment (``labfric.report.early``), so that the warm-up takes no core a step
+    could use for long."""
+    if not _WARM:
+        warm_matplotlib()
+        return False
+    if len(_LABELS_WARM) >= len(_LABEL_AXES):
+        return True
     from matplotlib.figure import Figure
     from matplotlib.ticker import LogLocator
 
     from labfric.report.figures import to_svg
 
-    fig = Figure(figsize=(8, 4))
-    for i, ax in enumerate(fig.subplots(1, 4).flat):
-        x, y = 10.0 ** (-20 + 8 * i), 10.0 ** (-16 + 8 * i)   # four decades per axis: each labelled
-        ax.set_xscale("log")
-        ax.set_yscale("log")
-        ax.set_xlim(x, x * 1e4)
-        ax.set_ylim(y, y * 1e4)
-        for axis in (ax.xaxis, ax.yaxis):   # a label at every decade, however short the axis
-            axis.set_major_locator(LogLocator(numticks=10))
+    x, y = _LABEL_AXES[len(_LABELS_WARM)]
+    fig = Figure(figsize=(2, 4))
+    ax = fig.subplots()
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(x, x * 1e4)
+    ax.set_ylim(y, y * 1e4)
+    for axis in (ax.xaxis, ax.yaxis):   # a label at every decade, however short the axis
+        axis.set_major_locator(LogLocator(numticks=10))
     to_svg(fig)
     _LABELS_WARM.append(True)
+    return len(_LABELS_WARM) >= len(_LABEL_AXES)
 
 
 def _warm_matplotlib() -> None:
@@ -326,14 +348,13 @@ def _substrates_of(view: RunView) -> list[str]:
     return names
 
 
-def _sections_of(view: RunView, reg) -> tuple[list[tuple[str, dict]], dict[str, str], FragmentCache]:
-    """Every section of the page as (anchor, {title, order, html}), from the fragment cache or drawn
-    now (in worker processes); the anchor of each step's first section; the cache's counts."""
-    cache = FragmentCache(view.cache_dir)
+def planned_sections(view: RunView, reg) -> list[tuple[str, Any, str]]:
+    """The page's sections to show, as (kind, step or input, fragment key): a finished analysis
+    step ('step') and a read input ('input'), in plan order. A section depends only on its own step's
+    result or input's measurements (and the code that draws it), which its key covers."""
     section_code = plugin_code_key(reg, "report_section")
     input_code = plugin_code_key(reg, "report_input_section")
-    # which sections are in the fragment cache, and which must be drawn (the cost of a first report)
-    planned: list[tuple[str, Any, str]] = []  # (kind, step or input, cache key)
+    planned: list[tuple[str, Any, str]] = []
     for step in view.steps:
         if step.is_read or step.result is None:
             continue
@@ -344,9 +365,25 @@ def _sections_of(view: RunView, reg) -> tuple[list[tuple[str, dict]], dict[str, 
     for inp in view.inputs:
         if inp.measurements:
             planned.append(("input", inp, fragment_key("input", inp.key, inp.id, input_code) if inp.key else ""))
-    found = [cache.get(key) for _, _, key in planned]
+    return planned
+
+
+def _sections_of(view: RunView, reg, drawn: dict[str, list[dict]] | None = None
+                 ) -> tuple[list[tuple[str, dict]], dict[str, str], FragmentCache]:
+    """Every section of the page as (anchor, {title, order, html}), from ``drawn`` (sections a run
+    drew while its steps computed, by fragment key: ``labfric.report.early``), the fragment cache,
+    or drawn now (in worker processes); the anchor of each step's first section; the cache's counts."""
+    cache = FragmentCache(view.cache_dir)
+    drawn = drawn or {}
+    # which sections are in the fragment cache, and which must be drawn (the cost of a first report)
+    planned = planned_sections(view, reg)
+    found = [drawn.get(key) if key in drawn else cache.get(key) for _, _, key in planned]
+    early = [key for _, _, key in planned if key in drawn]
+    for key in early:
+        cache.put(key, drawn[key])
     missing = [i for i, items in enumerate(found) if items is None]
-    cache.misses += len(missing)
+    cache.misses += len(missing) + len(early)
+    view.stats["sections_drawn_early"] = len(early)
     for i, items in zip(missing, draw_sections(reg, [planned[i][:2] for i in missing])):
         found[i] = items
         cache.put(planned[i][2], items)
@@ -362,12 +399,13 @@ def _sections_of(view: RunView, reg) -> tuple[list[tuple[str, dict]], dict[str, 
     return sections, anchors_of_step, cache
 
 
-def build_report_html(view_or_scene, outcome=None, reg=None) -> str:
+def build_report_html(view_or_scene, outcome=None, reg=None, drawn: dict[str, list[dict]] | None = None) -> str:
     """The report of a run. Call as ``build_report_html(view, reg=reg)`` with a ``RunView``, or
-    ``build_report_html(scene, outcome, reg)`` for a scene just run."""
+    ``build_report_html(scene, outcome, reg)`` for a scene just run. ``drawn``: sections already
+    drawn, by fragment key (a run's sections drawn while its steps computed)."""
     view = view_or_scene if isinstance(view_or_scene, RunView) else view_of_outcome(view_or_scene, outcome)
     t0 = time.perf_counter()
-    sections, anchors_of_step, cache = _sections_of(view, reg)
+    sections, anchors_of_step, cache = _sections_of(view, reg, drawn)
     # the summary first, then sections by order (a prediction with a low order leads)
     sections.sort(key=lambda item: item[1]["order"])
 
