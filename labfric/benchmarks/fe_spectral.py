@@ -233,19 +233,37 @@ DEMO_GRANITE_ROUND3_BEFORE = {"step_s": 3.68, "step_in_demo_s": 5.1, "steps_phas
                               "mu": [0.026684478, 0.032361746, 0.055194180, 0.113290199]}
 
 
+def _run_scene_with_cpu(reg, scene, **kwargs):
+    """``run_scene`` of ``scene`` into a temporary folder, without report or progress lines, and the
+    CPU seconds it took: this process' and its finished worker processes' (the pools)."""
+    import resource
+    import tempfile
+    import warnings
+    from pathlib import Path
+
+    from labfric.runner import run_scene
+
+    with tempfile.TemporaryDirectory() as tmp:
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        cpu = time.process_time()
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            outcome = run_scene(reg, scene, out=str(Path(tmp) / "out"), report=False, progress=False, **kwargs)
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = time.process_time() - cpu + (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+    return outcome, cpu
+
+
 def demo_granite_step_table(quick: bool = False) -> Table:
     """The demo's ``hysteresis_granite`` step as the demo runs it: the sample scene with ``--only
     hysteresis_granite`` from an empty store (its mastering and prony steps first, under a second),
     the step in this process with its two workers. Step time (the runner's), CPU of this process and
     its workers over the whole run, the error estimate, and the solver's work per rung. Run twice
     with ``quick`` False (the better time counts: the machine is shared)."""
-    import resource
-    import tempfile
     import warnings
     from pathlib import Path
 
     from labfric.registry import build_registry
-    from labfric.runner import run_scene
     from labfric.sample import sample_dir
 
     with warnings.catch_warnings():
@@ -257,15 +275,7 @@ def demo_granite_step_table(quick: bool = False) -> Table:
                    "cg_iterations_top_rung", "max_error_estimate"])
     best = None
     for run in range(1 if quick else 2):
-        with tempfile.TemporaryDirectory() as tmp:
-            before = resource.getrusage(resource.RUSAGE_CHILDREN)
-            cpu = time.process_time()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                outcome = run_scene(reg, scene, out=str(Path(tmp) / "out"), only=["hysteresis_granite"],
-                                    report=False, progress=False, jobs=1)
-            after = resource.getrusage(resource.RUSAGE_CHILDREN)
-            cpu = time.process_time() - cpu + (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+        outcome, cpu = _run_scene_with_cpu(reg, scene, only=["hysteresis_granite"], jobs=1)
         if "hysteresis_granite" not in outcome.results:
             table.notes.append(f"run {run + 1}: the step failed ({', '.join(outcome.failed)})")
             continue
@@ -321,13 +331,10 @@ def demo_steps_table(quick: bool = False) -> Table:
     time inside it, the CPU of the run's processes, the load. The granite step (2 workers of its
     own) competes here with the other steps for the cores, which it does not in
     ``demo_granite_step_table``."""
-    import resource
-    import tempfile
     import warnings
     from pathlib import Path
 
     from labfric.registry import build_registry
-    from labfric.runner import run_scene
     from labfric.sample import sample_dir
 
     with warnings.catch_warnings():
@@ -338,14 +345,7 @@ def demo_steps_table(quick: bool = False) -> Table:
                   ["run", "steps_s", "granite_step_s", "cpu_s", "load_1min", "max_error_estimate"])
     best = None
     for run in range(1 if quick else 2):
-        with tempfile.TemporaryDirectory() as tmp:
-            before = resource.getrusage(resource.RUSAGE_CHILDREN)
-            cpu = time.process_time()
-            with warnings.catch_warnings():
-                warnings.simplefilter("ignore")
-                outcome = run_scene(reg, scene, out=str(Path(tmp) / "out"), report=False, progress=False)
-            after = resource.getrusage(resource.RUSAGE_CHILDREN)
-            cpu = time.process_time() - cpu + (after.ru_utime + after.ru_stime) - (before.ru_utime + before.ru_stime)
+        outcome, cpu = _run_scene_with_cpu(reg, scene)
         if "hysteresis_granite" not in outcome.results:
             table.notes.append(f"run {run + 1}: the granite step failed ({', '.join(outcome.failed)})")
             continue
