@@ -65,13 +65,8 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
     instead of applied afresh. ``min_iter``: the change stops the iteration only from this
     iteration on (a warm start's first steps can be small far from the minimiser).
 
-    ``memory``: a dict carried from one call to the next with the same ``apply`` (the
-    sub-problems of an outer iteration that change only ``z``). A call leaves its last search
-    direction t and A t there; the next one starts along its (preconditioned) gradient d made
-    A-conjugate to that t, d - (d . A t)/(t . A t) t, restricted to the contact with the load kept,
-    instead of d alone. Any direction is a valid one (the step along it is the exact minimiser
-    on that line); this one keeps what the last call had learnt of A (the spectral solver:
-    ``spectral.RECYCLE_OUTER_LIMIT``)."""
+    ``memory``: a dict carried from one call to the next with the same ``apply``: the first
+    direction is made conjugate to the last call's (``_conjugate_to_last``)."""
     n = z.size
     sparse_points = sparse_points or SPARSE_CORRECTION_POINTS
     x = np.full(n, total / n) if start is None else np.maximum(np.array(start, dtype=float), 0.0)
@@ -105,12 +100,7 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
         else:
             t[:] = direction
             if it == 1 and memory is not None and "t" in memory:
-                t_old, r_old = memory["t"], memory["r"]   # the last call's direction and A t
-                curvature = _dot(t_old, r_old)
-                if curvature > 0.0:  # A-conjugate to it, then on this contact set with the load kept
-                    t -= (_dot(direction, r_old) / curvature) * t_old
-                    t -= _dot(t, mask) / count
-                    t *= mask
+                _conjugate_to_last(t, direction, memory, mask, count)
         dot_old = dot
         if G == 0.0 or (gradient_floor > 0.0 and math.sqrt(G / max(1.0, count)) < gradient_floor
                         and not ((~S) & (g < 0.0)).any()):
@@ -164,3 +154,22 @@ def constrained_cg(apply: Callable[[np.ndarray], np.ndarray], z: np.ndarray, tot
             Ax = apply(x)
             carried = 0
     return x, it, change
+
+
+def _conjugate_to_last(t: np.ndarray, direction: np.ndarray, memory: dict, mask: np.ndarray,
+                       count: float) -> None:
+    """The first search direction t (the preconditioned gradient ``direction``, in place) of a
+    ``constrained_cg`` call made A-conjugate to the last call's direction.
+
+    ``memory`` is carried from one call to the next with the same ``apply`` (the sub-problems of
+    an outer iteration that change only ``z``). A call leaves its last search direction t and A t
+    there; the next one starts along d - (d . A t)/(t . A t) t, restricted to the contact with the
+    load kept, instead of d alone. Any direction is a valid one (the step along it is the exact
+    minimiser on that line); this one keeps what the last call had learnt of A (the spectral
+    solver: ``spectral.RECYCLE_OUTER_LIMIT``)."""
+    t_old, r_old = memory["t"], memory["r"]   # the last call's direction and A t
+    curvature = _dot(t_old, r_old)
+    if curvature > 0.0:  # A-conjugate to it, then on this contact set with the load kept
+        t -= (_dot(direction, r_old) / curvature) * t_old
+        t -= _dot(t, mask) / count
+        t *= mask
