@@ -396,8 +396,9 @@ def _thermal_adhesion(setup: dict, grid: pd.DataFrame, adh, warnings: list):
              "residual_std": fit.residual_std, "undetermined": fit.undetermined, "fitted": fit.fitted}, g)
 
 
-def friction_prediction(inputs: Inputs, params: dict) -> Result:
-    warnings: list[str] = []
+def _chosen_steps(inputs: Inputs):
+    """The hysteresis result, its step name, the one dry adhesion step on it (name, result) and the
+    wet steps on that adhesion step: (hys, hys_step, adh_step, adh, wets)."""
     hys = inputs.results.get("hysteresis")
     hys_step = hys.info.get("step") if hys is not None else None
     adhesions = _collected(inputs, "adhesion")
@@ -414,6 +415,12 @@ def friction_prediction(inputs: Inputs, params: dict) -> Result:
                          "hysteresis; give one friction_prediction step per adhesion step")
     adh_step, adh = next(iter(adhesions.items()))
     wets = {s: r for s, r in wets.items() if (r.info.get("upstream") or {}).get("adhesion", adh_step) == adh_step}
+    return hys, hys_step, adh_step, adh, wets
+
+
+def friction_prediction(inputs: Inputs, params: dict) -> Result:
+    warnings: list[str] = []
+    hys, hys_step, adh_step, adh, wets = _chosen_steps(inputs)
     grid = pd.DataFrame(adh.data["grid"])
     grid["mu_adh_std"] = grid["mu_adh_std"].astype(float)
     parts = []

@@ -250,3 +250,34 @@ def test_the_solver_takes_materials_from_the_models_but_no_other_model():
     assert broken_rules(g) == ["labfric.contact.fe -> labfric.models.tts: the solver imports only the core's basics "
                                f"and the materials {sorted(MODELS_FOR_CONTACT)}"]
     assert "labfric.models.hyperelastic" in graph()["labfric.contact.fe_finite.assembly"]
+
+
+#: the brief's sizes a lab engineer can still read in one sitting (README "Architecture")
+MAX_FILE_LINES, MAX_FUNCTION_LINES = 900, 120
+
+
+def _oversized(root: Path) -> list[str]:
+    found = []
+    for folder in ("labfric", "plugins", "instruments"):
+        for path in sorted((root / folder).rglob("*.py")):
+            text = path.read_text(encoding="utf-8")
+            where = path.relative_to(root)
+            if len(text.splitlines()) > MAX_FILE_LINES:
+                found.append(f"{where}: {len(text.splitlines())} lines")
+            for node in ast.walk(ast.parse(text)):
+                if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                    length = node.end_lineno - node.lineno + 1
+                    if length > MAX_FUNCTION_LINES:
+                        found.append(f"{where}:{node.lineno} {node.name}: {length} lines")
+    return found
+
+
+def test_no_source_file_over_900_lines_and_no_function_over_120():
+    assert _oversized(ROOT) == []
+
+
+def test_the_size_check_catches_a_long_function(tmp_path):
+    (tmp_path / "plugins").mkdir()
+    body = "\n".join(f"    x{i} = {i}" for i in range(MAX_FUNCTION_LINES))
+    (tmp_path / "plugins" / "long.py").write_text(f"def long():\n{body}\n", encoding="utf-8")
+    assert _oversized(tmp_path) == [f"plugins/long.py:1 long: {MAX_FUNCTION_LINES + 1} lines"]
