@@ -47,7 +47,8 @@ def drawing_shortcuts():
         yield
         return
     with _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
-            _marker_copies_shallow(), _ticks_drawn_together(), _legend_placed_once_per_pass():
+            _marker_copies_shallow(), _ticks_drawn_together(), _legend_placed_once_per_pass(), \
+            _font_entries_shared():
         yield
 
 
@@ -183,16 +184,33 @@ def _minor_ticks_in_view():
         yield
 
 
+def _empty_callbacks(like):
+    """A new, empty event registry of the kind ``like`` is, accepting only "pchanged" (what every
+    artist's registry is made as), without ``CallbackRegistry.__init__``: its containers are set here
+    directly, the same ones it sets (a tick's five parts each need one: 32,000 registries for a report,
+    made by its general constructor in 0.2 s of CPU)."""
+    import itertools
+
+    from matplotlib import cbook
+
+    if type(like) is not cbook.CallbackRegistry or like.callbacks or like._signals != ["pchanged"]:
+        return cbook.CallbackRegistry(signals=["pchanged"])
+    registry = object.__new__(cbook.CallbackRegistry)
+    registry.__dict__ = {"_signals": ["pchanged"], "exception_handler": like.exception_handler, "callbacks": {},
+                         "_cid_gen": itertools.count(), "_func_cid_map": cbook._UnhashDict([]),
+                         "_pickled_cids": set()}
+    return registry
+
+
 def _clone_artist(artist):
     """A copy of a tick's line or label: its own callbacks, sticky edges, font and cached path; the
     transforms, markers and clip paths shared (matplotlib replaces them, never changes them in place)."""
-    from matplotlib import cbook
     from matplotlib.text import Text
 
     clone = object.__new__(type(artist))
     state = artist.__dict__.copy()
     state["stale_callback"] = None
-    state["_callbacks"] = cbook.CallbackRegistry(signals=["pchanged"])
+    state["_callbacks"] = _empty_callbacks(artist._callbacks)
     sticky = state.get("_sticky_edges")
     if sticky is not None:
         state["_sticky_edges"] = type(sticky)(list(sticky.x), list(sticky.y))
@@ -230,7 +248,7 @@ def _ticks_cloned():
         tick = object.__new__(type(first))
         state = first.__dict__.copy()
         state["stale_callback"] = None
-        state["_callbacks"] = type(first._callbacks)(signals=["pchanged"])
+        state["_callbacks"] = _empty_callbacks(first._callbacks)
         for part in _TICK_PARTS:
             state[part] = _clone_artist(getattr(first, part))
         tick.__dict__ = state
@@ -444,3 +462,29 @@ def _text_layouts_shared():
 
     with _replaced(Text, _get_layout=layout):
         yield
+
+
+@contextmanager
+def _font_entries_shared():
+    """A font's entry (``font_manager.ttfFontProperty``: its family name, style, weight and stretch,
+    read from the font file's tables) read once per font object, not once per glyph: the SVG writer
+    asks for it for every character of every mathtext label ("$10^{-4}$": 5 characters), 1,600 times
+    a report, each reading the font's name tables again. The entry depends only on the font's file
+    and face, which an ``FT2Font`` object never changes (the size it is set to is not part of it);
+    the object is kept with its entry, so its id is not reused while the context holds."""
+    from matplotlib import font_manager
+
+    original = font_manager.ttfFontProperty
+    memo: dict = {}
+
+    def entry(font):
+        found = memo.get(id(font))
+        if found is None:
+            found = memo[id(font)] = (original(font), font)
+        return found[0]
+
+    with _replaced(font_manager, ttfFontProperty=entry):
+        try:
+            yield
+        finally:
+            memo.clear()

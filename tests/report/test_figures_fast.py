@@ -407,3 +407,37 @@ def test_warming_the_report_parses_the_log_tick_labels_a_figure_then_finds_cache
     finally:
         parser._parser.parse = original
     assert not [s for s in parsed if "10^" in s], parsed
+
+
+def test_cloned_ticks_and_shared_font_entries_change_no_byte():
+    """Ticks copied from the first (each part with an event registry made without matplotlib's
+    constructor) and font entries read once per font: the same SVG, byte for byte, as matplotlib
+    drawing the busy figure alone (its mathtext tick labels are what ask for font entries, once per
+    glyph); and a copied tick's registry takes and fires a callback as matplotlib's own does."""
+    import io
+
+    import matplotlib
+
+    import labfric.report.shortcuts as shortcuts
+
+    def draw(fast: bool) -> str:
+        fig = _busy_figure()
+        buf = io.StringIO()
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "t"}):
+            if fast:
+                with shortcuts._ticks_cloned(), shortcuts._font_entries_shared():
+                    fig.savefig(buf, format="svg", metadata={"Date": None})
+                    tick = fig.axes[0].xaxis.get_major_ticks()[-1]
+                    assert getattr(tick, "_labfric_copy_of", None) is None and tick is not fig.axes[0].xaxis.majorTicks[0]
+                    heard = []
+                    tick.label1.add_callback(lambda artist: heard.append(artist))
+                    tick.label1.pchanged()  # what matplotlib's setters call on a change
+                    assert heard == [tick.label1]
+                    assert not fig.axes[0].xaxis.majorTicks[0].label1._callbacks.callbacks  # the first's own is untouched
+            else:
+                fig.savefig(buf, format="svg", metadata={"Date": None})
+        return buf.getvalue()
+
+    plain = draw(False)
+    assert plain.count("<tspan") > 20  # mathtext tick labels, a span per glyph
+    assert draw(True) == plain
