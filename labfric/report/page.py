@@ -138,8 +138,11 @@ POOL_MIN_SECTIONS = 4
 
 
 def _draw_one(job) -> list[dict]:
+    from labfric.report.shortcuts import building_shortcuts
+
     reg, kind, obj = job
-    return step_sections(reg, obj) if kind == "step" else input_sections(reg, obj)
+    with building_shortcuts():  # the plugins' figures built with the report's shortcuts too
+        return step_sections(reg, obj) if kind == "step" else input_sections(reg, obj)
 
 
 #: a drawing worker collects its garbage (figures are reference cycles) once per this many sections

@@ -488,3 +488,107 @@ def _font_entries_shared():
             yield
         finally:
             memo.clear()
+
+
+@contextmanager
+def building_shortcuts():
+    """The shortcuts for building a report's figures (a plugin's report hook making its axes), for
+    one section (none under a matplotlib release they were not tested on): an axis' first tick
+    copied from the first tick matplotlib made for an axis like it."""
+    if not shortcuts_apply():
+        yield
+        return
+    with _first_ticks_from_templates():
+        yield
+
+
+#: pristine copies of first ticks as matplotlib made them: (tick class, major, tick keywords) ->
+#: [(rcParams when made, the copy)], the copy holding no axes and no figure
+_TICK_TEMPLATES: dict = {}
+
+
+def _rc_now():
+    import copy
+
+    import matplotlib
+
+    return copy.deepcopy(dict.copy(matplotlib.rcParams))
+
+
+def _tick_template(tick):
+    """A copy of a tick just made, with its own parts, belonging to no axes and no figure."""
+    template = object.__new__(type(tick))
+    state = tick.__dict__.copy()
+    state.update(stale_callback=None, _axes=None, _parent_figure=None, _callbacks=None)
+    for part in _TICK_PARTS:
+        artist = _clone_artist(getattr(tick, part))
+        artist._parent_figure = None
+        state[part] = artist
+    template.__dict__ = state
+    return template
+
+
+@contextmanager
+def _first_ticks_from_templates():
+    """An axis' first major and first minor tick copied from a template instead of made from its
+    parameters (a tick is five artists set up from rcParams and keywords, 1 ms; every axis makes
+    two when its axes is created: 0.5 s of a report's CPU). The template is a copy of a first tick
+    matplotlib made, taken as it left ``Tick.__init__``, for the same tick class, major or minor,
+    tick keywords and rcParams (compared whole, so a style in a ``rc_context`` makes its own). What
+    ``Tick.__init__`` ties to its axes is then done as it does it: the tick's axes and figure, the
+    parts' figure, and the transforms ``XTick``/``YTick.__init__`` set (with the same data). Only
+    matplotlib's own ``XTick`` and ``YTick`` on a plain ``Axes``; anything else is made by
+    matplotlib. The templates are kept for the process (forked drawing workers inherit them)."""
+    import matplotlib
+    from matplotlib import artist as martist
+    from matplotlib import cbook
+    from matplotlib.axes import Axes
+    from matplotlib.axis import Axis, XTick, YTick
+
+    original = Axis._get_tick
+
+    def get_tick(axis, major):
+        kind = axis._tick_class
+        if kind not in (XTick, YTick) or type(axis.axes) is not Axes or axis.__dict__.get(
+                "majorTicks" if major else "minorTicks"):
+            return original(axis, major)
+        keywords = axis._major_tick_kw if major else axis._minor_tick_kw
+        key = (kind, major, repr(keywords))
+        rc = dict.copy(matplotlib.rcParams)
+        for made_under, template in _TICK_TEMPLATES.get(key, ()):
+            if made_under == rc:
+                return _tick_from(template, axis.axes)
+        tick = original(axis, major)
+        _TICK_TEMPLATES.setdefault(key, []).append((_rc_now(), _tick_template(tick)))
+        return tick
+
+    def _tick_from(template, axes):
+        tick = object.__new__(type(template))
+        state = template.__dict__.copy()
+        figure = axes.get_figure(root=False)
+        # as Artist.__init__ and the axes setter leave a tick: its own registry, its axes' callback
+        state.update(_callbacks=cbook.CallbackRegistry(signals=["pchanged"]), _axes=axes,
+                     stale_callback=martist._stale_axes_callback, _parent_figure=figure)
+        for part in _TICK_PARTS:
+            artist = _clone_artist(getattr(template, part))
+            artist._parent_figure = figure
+            state[part] = artist
+        tick.__dict__ = state
+        if type(tick) is XTick:
+            tick.tick1line.set(data=([0], [0]), transform=axes.get_xaxis_transform("tick1"))
+            tick.tick2line.set(data=([0], [1]), transform=axes.get_xaxis_transform("tick2"))
+            tick.gridline.set(data=([0, 0], [0, 1]), transform=axes.get_xaxis_transform("grid"))
+            first, second = tick._get_text1_transform(), tick._get_text2_transform()
+            tick.label1.set(x=0, y=0, verticalalignment=first[1], horizontalalignment=first[2], transform=first[0])
+            tick.label2.set(x=0, y=1, verticalalignment=second[1], horizontalalignment=second[2], transform=second[0])
+        else:
+            tick.tick1line.set(data=([0], [0]), transform=axes.get_yaxis_transform("tick1"))
+            tick.tick2line.set(data=([1], [0]), transform=axes.get_yaxis_transform("tick2"))
+            tick.gridline.set(data=([0, 1], [0, 0]), transform=axes.get_yaxis_transform("grid"))
+            first, second = tick._get_text1_transform(), tick._get_text2_transform()
+            tick.label1.set(x=0, y=0, verticalalignment=first[1], horizontalalignment=first[2], transform=first[0])
+            tick.label2.set(x=1, y=0, verticalalignment=second[1], horizontalalignment=second[2], transform=second[0])
+        return tick
+
+    with _replaced(Axis, _get_tick=get_tick):
+        yield

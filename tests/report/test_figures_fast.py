@@ -441,3 +441,47 @@ def test_cloned_ticks_and_shared_font_entries_change_no_byte():
     plain = draw(False)
     assert plain.count("<tspan") > 20  # mathtext tick labels, a span per glyph
     assert draw(True) == plain
+
+
+@pytest.mark.parametrize("style", [{}, {"xtick.major.size": 7.0, "ytick.direction": "in", "font.size": 9.0}])
+def test_first_ticks_from_templates_change_no_byte(monkeypatch, style):
+    """A figure built while first ticks are copied from templates (``building_shortcuts``: the
+    templates made by the figure built before it) against the same figure built by matplotlib alone:
+    the same SVG, byte for byte, under matplotlib's default style and under another one (its own
+    templates, the default ones not used)."""
+    import io
+
+    import matplotlib
+
+    import labfric.report.shortcuts as shortcuts
+
+    monkeypatch.setattr(shortcuts, "_TICK_TEMPLATES", {})
+
+    def svg(fig) -> str:
+        buf = io.StringIO()
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "t"}):
+            fig.savefig(buf, format="svg", metadata={"Date": None})
+        return buf.getvalue()
+
+    from matplotlib.axis import Tick
+
+    made_by_matplotlib = [0]
+    original_init = Tick.__init__
+
+    def counted_init(tick, *args, **kwargs):
+        made_by_matplotlib[0] += 1
+        original_init(tick, *args, **kwargs)
+
+    monkeypatch.setattr(Tick, "__init__", counted_init)
+    with matplotlib.rc_context(style):
+        plain = svg(_busy_figure())
+        with shortcuts.building_shortcuts():
+            _busy_figure()  # makes the templates
+            made_by_matplotlib[0] = 0
+            fig = _busy_figure()
+            for ax in fig.axes:  # what the drawing would ask for first
+                ax.xaxis.majorTicks, ax.yaxis.minorTicks  # noqa: B018
+        assert made_by_matplotlib[0] == 0  # every first tick from a template
+        first = fig.axes[0].xaxis.majorTicks[0]
+        assert first.axes is fig.axes[0] and first.label1.get_figure(root=False) is fig
+        assert svg(fig) == plain
