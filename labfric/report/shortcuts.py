@@ -512,7 +512,10 @@ def _rc_now():
 
     import matplotlib
 
-    return copy.deepcopy(dict.copy(matplotlib.rcParams))
+    # the lists (font families) copied: changed in place, they would change the snapshot too; other
+    # values as they are (the backend's sentinel compares by identity)
+    return {key: copy.deepcopy(value) if isinstance(value, (list, dict)) else value
+            for key, value in dict.items(matplotlib.rcParams)}
 
 
 def _tick_template(tick):
@@ -554,9 +557,10 @@ def _first_ticks_from_templates():
             return original(axis, major)
         keywords = axis._major_tick_kw if major else axis._minor_tick_kw
         key = (kind, major, repr(keywords))
-        rc = dict.copy(matplotlib.rcParams)
         for made_under, template in _TICK_TEMPLATES.get(key, ()):
-            if made_under == rc:
+            # dict's own comparison reads the values as stored (RcParams' item access, which
+            # validates and warns, would be 330 calls a tick)
+            if dict.__eq__(matplotlib.rcParams, made_under) is True:
                 return _tick_from(template, axis.axes)
         tick = original(axis, major)
         _TICK_TEMPLATES.setdefault(key, []).append((_rc_now(), _tick_template(tick)))
