@@ -48,7 +48,7 @@ def drawing_shortcuts():
         return
     with _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
             _marker_copies_shallow(), _ticks_drawn_together(), _legend_placed_once_per_pass(), \
-            _font_entries_shared():
+            _font_entries_shared(), _box_unions_at_once():
         yield
 
 
@@ -596,3 +596,27 @@ def _first_ticks_from_templates():
 
     with _replaced(Axis, _get_tick=get_tick):
         yield
+
+
+@contextmanager
+def _box_unions_at_once():
+    """The union of boxes (``Bbox.union``: the tick labels of an axis, the parts of an axes' tight
+    box) from all their corners at once: matplotlib asks each box four times for its points
+    (``xmin``, ``xmax``, ``ymin``, ``ymax``, each a numpy reduction over them), 23,000 times each for a
+    report. The edges are the least and greatest of the same coordinates, which no order of taking
+    them changes (a NaN in any box gives NaN, as before)."""
+    from matplotlib.transforms import Bbox, BboxBase
+
+    original = vars(BboxBase)["union"]  # a staticmethod of the base class, put back as it was
+
+    def union(bboxes):
+        if not len(bboxes):
+            return original.__func__(bboxes)  # matplotlib's error
+        points = np.array([bbox.get_points() for bbox in bboxes], dtype=float)
+        return Bbox([[points[:, :, 0].min(), points[:, :, 1].min()], [points[:, :, 0].max(), points[:, :, 1].max()]])
+
+    BboxBase.union = staticmethod(union)
+    try:
+        yield
+    finally:
+        BboxBase.union = original

@@ -485,3 +485,42 @@ def test_first_ticks_from_templates_change_no_byte(monkeypatch, style):
         first = fig.axes[0].xaxis.majorTicks[0]
         assert first.axes is fig.axes[0] and first.label1.get_figure(root=False) is fig
         assert svg(fig) == plain
+
+
+def test_box_unions_at_once_are_matplotlibs_unions():
+    """``Bbox.union`` from all corners at once against matplotlib's own: the same edges for random
+    boxes (one to thirty, corners in any order, a NaN among them, boxes a transform makes), its error
+    for no box, and the busy figure's SVG the same byte for byte."""
+    import io
+
+    import matplotlib
+    import numpy as np
+    from matplotlib.transforms import Affine2D, Bbox, TransformedBbox
+
+    import labfric.report.shortcuts as shortcuts
+
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 7, 30):
+        for _ in range(50):
+            boxes = [Bbox(rng.normal(size=(2, 2)) * 100) for _ in range(n)]
+            boxes.append(TransformedBbox(boxes[0], Affine2D().scale(2.0).translate(3.0, -1.0)))
+            if n == 7:
+                boxes[3] = Bbox([[0.0, np.nan], [1.0, 2.0]])
+            plain = Bbox.union(boxes).get_points()
+            with shortcuts._box_unions_at_once():
+                fast = Bbox.union(boxes).get_points()
+            np.testing.assert_array_equal(fast, plain)  # NaN where matplotlib gives NaN
+    with pytest.raises(ValueError, match="cannot be empty"), shortcuts._box_unions_at_once():
+        Bbox.union([])
+
+    def svg(fast: bool) -> str:
+        buf = io.StringIO()
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "t"}):
+            if fast:
+                with shortcuts._box_unions_at_once():
+                    _busy_figure().savefig(buf, format="svg", metadata={"Date": None}, bbox_inches="tight")
+            else:
+                _busy_figure().savefig(buf, format="svg", metadata={"Date": None}, bbox_inches="tight")
+        return buf.getvalue()
+
+    assert svg(True) == svg(False)
