@@ -578,20 +578,25 @@ def _first_ticks_from_templates():
             artist._parent_figure = figure
             state[part] = artist
         tick.__dict__ = state
+        # what XTick/YTick.__init__ set with Artist.set(...), by the same setters in the same order
+        # (set() adds alias lookups and one "pchanged" announcement nobody listens to yet)
         if type(tick) is XTick:
-            tick.tick1line.set(data=([0], [0]), transform=axes.get_xaxis_transform("tick1"))
-            tick.tick2line.set(data=([0], [1]), transform=axes.get_xaxis_transform("tick2"))
-            tick.gridline.set(data=([0, 0], [0, 1]), transform=axes.get_xaxis_transform("grid"))
-            first, second = tick._get_text1_transform(), tick._get_text2_transform()
-            tick.label1.set(x=0, y=0, verticalalignment=first[1], horizontalalignment=first[2], transform=first[0])
-            tick.label2.set(x=0, y=1, verticalalignment=second[1], horizontalalignment=second[2], transform=second[0])
+            transform, (x2, y2) = axes.get_xaxis_transform, (0, 1)
+            grid = ([0, 0], [0, 1])
         else:
-            tick.tick1line.set(data=([0], [0]), transform=axes.get_yaxis_transform("tick1"))
-            tick.tick2line.set(data=([1], [0]), transform=axes.get_yaxis_transform("tick2"))
-            tick.gridline.set(data=([0, 1], [0, 0]), transform=axes.get_yaxis_transform("grid"))
-            first, second = tick._get_text1_transform(), tick._get_text2_transform()
-            tick.label1.set(x=0, y=0, verticalalignment=first[1], horizontalalignment=first[2], transform=first[0])
-            tick.label2.set(x=1, y=0, verticalalignment=second[1], horizontalalignment=second[2], transform=second[0])
+            transform, (x2, y2) = axes.get_yaxis_transform, (1, 0)
+            grid = ([0, 1], [0, 0])
+        for line, data, which in ((tick.tick1line, ([0], [0]), "tick1"), (tick.tick2line, ([x2], [y2]), "tick2"),
+                                  (tick.gridline, grid, "grid")):
+            line.set_data(*data)
+            line.set_transform(transform(which))
+        for label, (x, y), (text_transform, va, ha) in ((tick.label1, (0, 0), tick._get_text1_transform()),
+                                                          (tick.label2, (x2, y2), tick._get_text2_transform())):
+            label.set_x(x)
+            label.set_y(y)
+            label.set_verticalalignment(va)
+            label.set_horizontalalignment(ha)
+            label.set_transform(text_transform)
         return tick
 
     with _replaced(Axis, _get_tick=get_tick):

@@ -524,3 +524,56 @@ def test_box_unions_at_once_are_matplotlibs_unions():
         return buf.getvalue()
 
     assert svg(True) == svg(False)
+
+
+def test_first_tick_from_a_template_holds_what_matplotlib_gives_it(monkeypatch):
+    """A first tick copied from a template against the first tick matplotlib makes for the same
+    axes: the tick and each of its five parts hold the same attributes with the same values (arrays
+    alike, transforms mapping points alike, fonts alike), tied to their own axes and figure."""
+    import numpy as np
+    from matplotlib.figure import Figure
+    from matplotlib.transforms import BboxBase, Transform
+
+    import labfric.report.shortcuts as shortcuts
+
+    monkeypatch.setattr(shortcuts, "_TICK_TEMPLATES", {})
+
+    def alike(a, b, depth: int = 0) -> bool:
+        if isinstance(a, BboxBase):  # the clip box: the axes' box (the two figures are alike)
+            return isinstance(b, BboxBase) and np.array_equal(a.bounds, b.bounds)
+        if isinstance(a, Transform):
+            points = np.array([[0.25, 0.5], [2.0, -1.0]])
+            return isinstance(b, Transform) and np.array_equal(a.transform(points), b.transform(points))
+        if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+            return np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float), equal_nan=True)
+        if type(a) is not type(b):
+            return False
+        if type(a).__module__.startswith("matplotlib") and hasattr(a, "__dict__") and depth < 3:
+            # fonts, markers, paths: the same attributes with alike values (callables by name)
+            return sorted(vars(a)) == sorted(vars(b)) and all(
+                alike(v, vars(b)[k], depth + 1) if not callable(v) else getattr(v, "__name__", 1) == getattr(
+                    vars(b)[k], "__name__", 1) for k, v in vars(a).items() if k not in identity)
+        if isinstance(a, (list, tuple)):
+            return len(a) == len(b) and all(alike(x, y, depth + 1) for x, y in zip(a, b))
+        return bool(a == b) or repr(a) == repr(b)
+
+    def first_ticks(template: bool):
+        fig = Figure(figsize=(4, 3))
+        ax = fig.subplots()
+        ax.set_xscale("log")
+        return fig, ax, [ax.xaxis.majorTicks[0], ax.xaxis.minorTicks[0], ax.yaxis.majorTicks[0], ax.yaxis.minorTicks[0]]
+
+    identity = {"_axes", "_parent_figure", "stale_callback", "_callbacks", "figure", "_marker_function"}
+    plain_fig, plain_ax, plain = first_ticks(False)
+    with shortcuts.building_shortcuts():
+        first_ticks(True)  # the templates
+        fig, ax, copied = first_ticks(True)
+    for made, copy in zip(plain, copied):
+        assert type(made) is type(copy) and copy.axes is ax and copy.get_figure(root=False) is fig
+        for a, b in [(made, copy)] + [(getattr(made, part), getattr(copy, part)) for part in shortcuts._TICK_PARTS]:
+            assert sorted(vars(a)) == sorted(vars(b))
+            for name, value in vars(a).items():
+                if name in identity or name in shortcuts._TICK_PARTS:
+                    continue
+                assert alike(value, vars(b)[name]), (type(a).__name__, name, value, vars(b)[name])
+            assert b.get_figure(root=False) is fig
