@@ -17,6 +17,10 @@ The SVG the page holds is the same, but for the runs of minor ticks grouped unde
 Drawing every tick of an axis as a run (grid lines as one path, marks as one line of marks; before,
 only the bare minor ticks): 11.4 -> 9.3 s CPU for the demo's 103 figures drawn in one process (load 3 on
 2 cores), the page 1.76 -> 1.60 MB.
+First ticks copied from templates while the sections build their figures (``building_shortcuts``),
+tick parts' registries made directly, font entries read once per font, box unions at once: the
+demo's 98 figures drawn in one process (``python -m labfric.report.drawing_cost``, old and new code
+in turns, best of 3, load about 1 on 2 cores) 8.38 -> 7.27 s CPU, the same HTML byte for byte.
 """
 
 from __future__ import annotations
