@@ -17,6 +17,10 @@ The SVG the page holds is the same, but for the runs of minor ticks grouped unde
 Drawing every tick of an axis as a run (grid lines as one path, marks as one line of marks; before,
 only the bare minor ticks): 11.4 -> 9.3 s CPU for the demo's 103 figures drawn in one process (load 3 on
 2 cores), the page 1.76 -> 1.60 MB.
+First ticks copied from templates while the sections build their figures (``building_shortcuts``),
+tick parts' registries made directly, font entries read once per font, box unions at once: the
+demo's 98 figures drawn in one process (``python -m labfric.report.drawing_cost``, old and new code
+in turns, best of 3, load about 1 on 2 cores) 8.38 -> 7.27 s CPU, the same HTML byte for byte.
 """
 
 from __future__ import annotations
@@ -47,7 +51,8 @@ def drawing_shortcuts():
         yield
         return
     with _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
-            _marker_copies_shallow(), _ticks_drawn_together(), _legend_placed_once_per_pass():
+            _marker_copies_shallow(), _ticks_drawn_together(), _legend_placed_once_per_pass(), \
+            _font_entries_shared(), _box_unions_at_once():
         yield
 
 
@@ -183,16 +188,33 @@ def _minor_ticks_in_view():
         yield
 
 
+def _empty_callbacks(like):
+    """A new, empty event registry of the kind ``like`` is, accepting only "pchanged" (what every
+    artist's registry is made as), without ``CallbackRegistry.__init__``: its containers are set here
+    directly, the same ones it sets (a tick's five parts each need one: 32,000 registries for a report,
+    made by its general constructor in 0.2 s of CPU)."""
+    import itertools
+
+    from matplotlib import cbook
+
+    if type(like) is not cbook.CallbackRegistry or like.callbacks or like._signals != ["pchanged"]:
+        return cbook.CallbackRegistry(signals=["pchanged"])
+    registry = object.__new__(cbook.CallbackRegistry)
+    registry.__dict__ = {"_signals": ["pchanged"], "exception_handler": like.exception_handler, "callbacks": {},
+                         "_cid_gen": itertools.count(), "_func_cid_map": cbook._UnhashDict([]),
+                         "_pickled_cids": set()}
+    return registry
+
+
 def _clone_artist(artist):
     """A copy of a tick's line or label: its own callbacks, sticky edges, font and cached path; the
     transforms, markers and clip paths shared (matplotlib replaces them, never changes them in place)."""
-    from matplotlib import cbook
     from matplotlib.text import Text
 
     clone = object.__new__(type(artist))
     state = artist.__dict__.copy()
     state["stale_callback"] = None
-    state["_callbacks"] = cbook.CallbackRegistry(signals=["pchanged"])
+    state["_callbacks"] = _empty_callbacks(artist._callbacks)
     sticky = state.get("_sticky_edges")
     if sticky is not None:
         state["_sticky_edges"] = type(sticky)(list(sticky.x), list(sticky.y))
@@ -230,7 +252,7 @@ def _ticks_cloned():
         tick = object.__new__(type(first))
         state = first.__dict__.copy()
         state["stale_callback"] = None
-        state["_callbacks"] = type(first._callbacks)(signals=["pchanged"])
+        state["_callbacks"] = _empty_callbacks(first._callbacks)
         for part in _TICK_PARTS:
             state[part] = _clone_artist(getattr(first, part))
         tick.__dict__ = state
@@ -444,3 +466,166 @@ def _text_layouts_shared():
 
     with _replaced(Text, _get_layout=layout):
         yield
+
+
+@contextmanager
+def _font_entries_shared():
+    """A font's entry (``font_manager.ttfFontProperty``: its family name, style, weight and stretch,
+    read from the font file's tables) read once per font object, not once per glyph: the SVG writer
+    asks for it for every character of every mathtext label ("$10^{-4}$": 5 characters), 1,600 times
+    a report, each reading the font's name tables again. The entry depends only on the font's file
+    and face, which an ``FT2Font`` object never changes (the size it is set to is not part of it);
+    the object is kept with its entry, so its id is not reused while the context holds."""
+    from matplotlib import font_manager
+
+    original = font_manager.ttfFontProperty
+    memo: dict = {}
+
+    def entry(font):
+        found = memo.get(id(font))
+        if found is None:
+            found = memo[id(font)] = (original(font), font)
+        return found[0]
+
+    with _replaced(font_manager, ttfFontProperty=entry):
+        try:
+            yield
+        finally:
+            memo.clear()
+
+
+@contextmanager
+def building_shortcuts():
+    """The shortcuts for building a report's figures (a plugin's report hook making its axes), for
+    one section (none under a matplotlib release they were not tested on): an axis' first tick
+    copied from the first tick matplotlib made for an axis like it."""
+    if not shortcuts_apply():
+        yield
+        return
+    with _first_ticks_from_templates():
+        yield
+
+
+#: pristine copies of first ticks as matplotlib made them: (tick class, major, tick keywords) ->
+#: [(rcParams when made, the copy)], the copy holding no axes and no figure
+_TICK_TEMPLATES: dict = {}
+
+
+def _rc_now():
+    import copy
+
+    import matplotlib
+
+    # the lists (font families) copied: changed in place, they would change the snapshot too; other
+    # values as they are (the backend's sentinel compares by identity)
+    return {key: copy.deepcopy(value) if isinstance(value, (list, dict)) else value
+            for key, value in dict.items(matplotlib.rcParams)}
+
+
+def _tick_template(tick):
+    """A copy of a tick just made, with its own parts, belonging to no axes and no figure."""
+    template = object.__new__(type(tick))
+    state = tick.__dict__.copy()
+    state.update(stale_callback=None, _axes=None, _parent_figure=None, _callbacks=None)
+    for part in _TICK_PARTS:
+        artist = _clone_artist(getattr(tick, part))
+        artist._parent_figure = None
+        state[part] = artist
+    template.__dict__ = state
+    return template
+
+
+@contextmanager
+def _first_ticks_from_templates():
+    """An axis' first major and first minor tick copied from a template instead of made from its
+    parameters (a tick is five artists set up from rcParams and keywords, 1 ms; every axis makes
+    two when its axes is created: 0.5 s of a report's CPU). The template is a copy of a first tick
+    matplotlib made, taken as it left ``Tick.__init__``, for the same tick class, major or minor,
+    tick keywords and rcParams (compared whole, so a style in a ``rc_context`` makes its own). What
+    ``Tick.__init__`` ties to its axes is then done as it does it: the tick's axes and figure, the
+    parts' figure, and the transforms ``XTick``/``YTick.__init__`` set (with the same data). Only
+    matplotlib's own ``XTick`` and ``YTick`` on a plain ``Axes``; anything else is made by
+    matplotlib. The templates are kept for the process (forked drawing workers inherit them)."""
+    import matplotlib
+    from matplotlib import artist as martist
+    from matplotlib import cbook
+    from matplotlib.axes import Axes
+    from matplotlib.axis import Axis, XTick, YTick
+
+    original = Axis._get_tick
+
+    def get_tick(axis, major):
+        kind = axis._tick_class
+        if kind not in (XTick, YTick) or type(axis.axes) is not Axes or axis.__dict__.get(
+                "majorTicks" if major else "minorTicks"):
+            return original(axis, major)
+        keywords = axis._major_tick_kw if major else axis._minor_tick_kw
+        key = (kind, major, repr(keywords))
+        for made_under, template in _TICK_TEMPLATES.get(key, ()):
+            # dict's own comparison reads the values as stored (RcParams' item access, which
+            # validates and warns, would be 330 calls a tick)
+            if dict.__eq__(matplotlib.rcParams, made_under) is True:
+                return _tick_from(template, axis.axes)
+        tick = original(axis, major)
+        _TICK_TEMPLATES.setdefault(key, []).append((_rc_now(), _tick_template(tick)))
+        return tick
+
+    def _tick_from(template, axes):
+        tick = object.__new__(type(template))
+        state = template.__dict__.copy()
+        figure = axes.get_figure(root=False)
+        # as Artist.__init__ and the axes setter leave a tick: its own registry, its axes' callback
+        state.update(_callbacks=cbook.CallbackRegistry(signals=["pchanged"]), _axes=axes,
+                     stale_callback=martist._stale_axes_callback, _parent_figure=figure)
+        for part in _TICK_PARTS:
+            artist = _clone_artist(getattr(template, part))
+            artist._parent_figure = figure
+            state[part] = artist
+        tick.__dict__ = state
+        # what XTick/YTick.__init__ set with Artist.set(...), by the same setters in the same order
+        # (set() adds alias lookups and one "pchanged" announcement nobody listens to yet)
+        if type(tick) is XTick:
+            transform, (x2, y2) = axes.get_xaxis_transform, (0, 1)
+            grid = ([0, 0], [0, 1])
+        else:
+            transform, (x2, y2) = axes.get_yaxis_transform, (1, 0)
+            grid = ([0, 1], [0, 0])
+        for line, data, which in ((tick.tick1line, ([0], [0]), "tick1"), (tick.tick2line, ([x2], [y2]), "tick2"),
+                                  (tick.gridline, grid, "grid")):
+            line.set_data(*data)
+            line.set_transform(transform(which))
+        for label, (x, y), (text_transform, va, ha) in ((tick.label1, (0, 0), tick._get_text1_transform()),
+                                                          (tick.label2, (x2, y2), tick._get_text2_transform())):
+            label.set_x(x)
+            label.set_y(y)
+            label.set_verticalalignment(va)
+            label.set_horizontalalignment(ha)
+            label.set_transform(text_transform)
+        return tick
+
+    with _replaced(Axis, _get_tick=get_tick):
+        yield
+
+
+@contextmanager
+def _box_unions_at_once():
+    """The union of boxes (``Bbox.union``: the tick labels of an axis, the parts of an axes' tight
+    box) from all their corners at once: matplotlib asks each box four times for its points
+    (``xmin``, ``xmax``, ``ymin``, ``ymax``, each a numpy reduction over them), 23,000 times each for a
+    report. The edges are the least and greatest of the same coordinates, which no order of taking
+    them changes (a NaN in any box gives NaN, as before)."""
+    from matplotlib.transforms import Bbox, BboxBase
+
+    original = vars(BboxBase)["union"]  # a staticmethod of the base class, put back as it was
+
+    def union(bboxes):
+        if not len(bboxes):
+            return original.__func__(bboxes)  # matplotlib's error
+        points = np.array([bbox.get_points() for bbox in bboxes], dtype=float)
+        return Bbox([[points[:, :, 0].min(), points[:, :, 1].min()], [points[:, :, 0].max(), points[:, :, 1].max()]])
+
+    BboxBase.union = staticmethod(union)
+    try:
+        yield
+    finally:
+        BboxBase.union = original

@@ -407,3 +407,173 @@ def test_warming_the_report_parses_the_log_tick_labels_a_figure_then_finds_cache
     finally:
         parser._parser.parse = original
     assert not [s for s in parsed if "10^" in s], parsed
+
+
+def test_cloned_ticks_and_shared_font_entries_change_no_byte():
+    """Ticks copied from the first (each part with an event registry made without matplotlib's
+    constructor) and font entries read once per font: the same SVG, byte for byte, as matplotlib
+    drawing the busy figure alone (its mathtext tick labels are what ask for font entries, once per
+    glyph); and a copied tick's registry takes and fires a callback as matplotlib's own does."""
+    import io
+
+    import matplotlib
+
+    import labfric.report.shortcuts as shortcuts
+
+    def draw(fast: bool) -> str:
+        fig = _busy_figure()
+        buf = io.StringIO()
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "t"}):
+            if fast:
+                with shortcuts._ticks_cloned(), shortcuts._font_entries_shared():
+                    fig.savefig(buf, format="svg", metadata={"Date": None})
+                    tick = fig.axes[0].xaxis.get_major_ticks()[-1]
+                    assert getattr(tick, "_labfric_copy_of", None) is None and tick is not fig.axes[0].xaxis.majorTicks[0]
+                    heard = []
+                    tick.label1.add_callback(lambda artist: heard.append(artist))
+                    tick.label1.pchanged()  # what matplotlib's setters call on a change
+                    assert heard == [tick.label1]
+                    assert not fig.axes[0].xaxis.majorTicks[0].label1._callbacks.callbacks  # the first's own is untouched
+            else:
+                fig.savefig(buf, format="svg", metadata={"Date": None})
+        return buf.getvalue()
+
+    plain = draw(False)
+    assert plain.count("<tspan") > 20  # mathtext tick labels, a span per glyph
+    assert draw(True) == plain
+
+
+@pytest.mark.parametrize("style", [{}, {"xtick.major.size": 7.0, "ytick.direction": "in", "font.size": 9.0}])
+def test_first_ticks_from_templates_change_no_byte(monkeypatch, style):
+    """A figure built while first ticks are copied from templates (``building_shortcuts``: the
+    templates made by the figure built before it) against the same figure built by matplotlib alone:
+    the same SVG, byte for byte, under matplotlib's default style and under another one (its own
+    templates, the default ones not used)."""
+    import io
+
+    import matplotlib
+
+    import labfric.report.shortcuts as shortcuts
+
+    monkeypatch.setattr(shortcuts, "_TICK_TEMPLATES", {})
+
+    def svg(fig) -> str:
+        buf = io.StringIO()
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "t"}):
+            fig.savefig(buf, format="svg", metadata={"Date": None})
+        return buf.getvalue()
+
+    from matplotlib.axis import Tick
+
+    made_by_matplotlib = [0]
+    original_init = Tick.__init__
+
+    def counted_init(tick, *args, **kwargs):
+        made_by_matplotlib[0] += 1
+        original_init(tick, *args, **kwargs)
+
+    monkeypatch.setattr(Tick, "__init__", counted_init)
+    with matplotlib.rc_context(style):
+        plain = svg(_busy_figure())
+        with shortcuts.building_shortcuts():
+            _busy_figure()  # makes the templates
+            made_by_matplotlib[0] = 0
+            fig = _busy_figure()
+            for ax in fig.axes:  # what the drawing would ask for first
+                ax.xaxis.majorTicks, ax.yaxis.minorTicks  # noqa: B018
+        assert made_by_matplotlib[0] == 0  # every first tick from a template
+        first = fig.axes[0].xaxis.majorTicks[0]
+        assert first.axes is fig.axes[0] and first.label1.get_figure(root=False) is fig
+        assert svg(fig) == plain
+
+
+def test_box_unions_at_once_are_matplotlibs_unions():
+    """``Bbox.union`` from all corners at once against matplotlib's own: the same edges for random
+    boxes (one to thirty, corners in any order, a NaN among them, boxes a transform makes), its error
+    for no box, and the busy figure's SVG the same byte for byte."""
+    import io
+
+    import matplotlib
+    import numpy as np
+    from matplotlib.transforms import Affine2D, Bbox, TransformedBbox
+
+    import labfric.report.shortcuts as shortcuts
+
+    rng = np.random.default_rng(7)
+    for n in (1, 2, 7, 30):
+        for _ in range(50):
+            boxes = [Bbox(rng.normal(size=(2, 2)) * 100) for _ in range(n)]
+            boxes.append(TransformedBbox(boxes[0], Affine2D().scale(2.0).translate(3.0, -1.0)))
+            if n == 7:
+                boxes[3] = Bbox([[0.0, np.nan], [1.0, 2.0]])
+            plain = Bbox.union(boxes).get_points()
+            with shortcuts._box_unions_at_once():
+                fast = Bbox.union(boxes).get_points()
+            np.testing.assert_array_equal(fast, plain)  # NaN where matplotlib gives NaN
+    with pytest.raises(ValueError, match="cannot be empty"), shortcuts._box_unions_at_once():
+        Bbox.union([])
+
+    def svg(fast: bool) -> str:
+        buf = io.StringIO()
+        with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "t"}):
+            if fast:
+                with shortcuts._box_unions_at_once():
+                    _busy_figure().savefig(buf, format="svg", metadata={"Date": None}, bbox_inches="tight")
+            else:
+                _busy_figure().savefig(buf, format="svg", metadata={"Date": None}, bbox_inches="tight")
+        return buf.getvalue()
+
+    assert svg(True) == svg(False)
+
+
+def test_first_tick_from_a_template_holds_what_matplotlib_gives_it(monkeypatch):
+    """A first tick copied from a template against the first tick matplotlib makes for the same
+    axes: the tick and each of its five parts hold the same attributes with the same values (arrays
+    alike, transforms mapping points alike, fonts alike), tied to their own axes and figure."""
+    import numpy as np
+    from matplotlib.figure import Figure
+    from matplotlib.transforms import BboxBase, Transform
+
+    import labfric.report.shortcuts as shortcuts
+
+    monkeypatch.setattr(shortcuts, "_TICK_TEMPLATES", {})
+
+    def alike(a, b, depth: int = 0) -> bool:
+        if isinstance(a, BboxBase):  # the clip box: the axes' box (the two figures are alike)
+            return isinstance(b, BboxBase) and np.array_equal(a.bounds, b.bounds)
+        if isinstance(a, Transform):
+            points = np.array([[0.25, 0.5], [2.0, -1.0]])
+            return isinstance(b, Transform) and np.array_equal(a.transform(points), b.transform(points))
+        if isinstance(a, np.ndarray) or isinstance(b, np.ndarray):
+            return np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float), equal_nan=True)
+        if type(a) is not type(b):
+            return False
+        if type(a).__module__.startswith("matplotlib") and hasattr(a, "__dict__") and depth < 3:
+            # fonts, markers, paths: the same attributes with alike values (callables by name)
+            return sorted(vars(a)) == sorted(vars(b)) and all(
+                alike(v, vars(b)[k], depth + 1) if not callable(v) else getattr(v, "__name__", 1) == getattr(
+                    vars(b)[k], "__name__", 1) for k, v in vars(a).items() if k not in identity)
+        if isinstance(a, (list, tuple)):
+            return len(a) == len(b) and all(alike(x, y, depth + 1) for x, y in zip(a, b))
+        return bool(a == b) or repr(a) == repr(b)
+
+    def first_ticks(template: bool):
+        fig = Figure(figsize=(4, 3))
+        ax = fig.subplots()
+        ax.set_xscale("log")
+        return fig, ax, [ax.xaxis.majorTicks[0], ax.xaxis.minorTicks[0], ax.yaxis.majorTicks[0], ax.yaxis.minorTicks[0]]
+
+    identity = {"_axes", "_parent_figure", "stale_callback", "_callbacks", "figure", "_marker_function"}
+    plain_fig, plain_ax, plain = first_ticks(False)
+    with shortcuts.building_shortcuts():
+        first_ticks(True)  # the templates
+        fig, ax, copied = first_ticks(True)
+    for made, copy in zip(plain, copied):
+        assert type(made) is type(copy) and copy.axes is ax and copy.get_figure(root=False) is fig
+        for a, b in [(made, copy)] + [(getattr(made, part), getattr(copy, part)) for part in shortcuts._TICK_PARTS]:
+            assert sorted(vars(a)) == sorted(vars(b))
+            for name, value in vars(a).items():
+                if name in identity or name in shortcuts._TICK_PARTS:
+                    continue
+                assert alike(value, vars(b)[name]), (type(a).__name__, name, value, vars(b)[name])
+            assert b.get_figure(root=False) is fig
