@@ -152,9 +152,14 @@ def critical_chains(runs: list[tuple[Plan, Any, Outcome]]) -> dict[tuple[int, st
     return chains
 
 
+def _job_cores(waiters: list) -> int:
+    """The cores one computation keeps busy: the most of the steps waiting for it (one key, one job)."""
+    return max(step_cores(s) for _, s in waiters)
+
+
 def cores_busy(running: dict) -> int:
     """The cores the running computations keep busy (a step with its own pool counts its workers)."""
-    return sum(max(step_cores(s) for _, s in waiters) for _, waiters in running.values())
+    return sum(_job_cores(waiters) for _, waiters in running.values())
 
 
 def start_most_critical(ready: dict, running: dict, chains: dict, workers: int) -> list[str]:
@@ -172,9 +177,9 @@ def start_most_critical(ready: dict, running: dict, chains: dict, workers: int) 
     wait. Ties keep the order the steps became ready in (the plan's)."""
     order = sorted(ready, key=lambda key: -max(chains.get((i, s.name), 1.0) for i, s in ready[key][2]))
     busy, start = cores_busy(running), []
-    pooled = any(max(step_cores(s) for _, s in waiters) > 1 for _, waiters in running.values())
+    pooled = any(_job_cores(waiters) > 1 for _, waiters in running.values())
     for key in order:
-        cores = max(step_cores(s) for _, s in ready[key][2])
+        cores = _job_cores(ready[key][2])
         if cores > 1 and (busy > workers or pooled):
             break
         if cores == 1 and busy >= workers + (0 if pooled else 1):
