@@ -47,6 +47,10 @@ class FragmentCache:
     def _path(self, key: str) -> Path:
         return self.folder / key[:2] / f"{key}.json"
 
+    def holds(self, key: str) -> bool:
+        """Whether a section of this key is kept (without reading it)."""
+        return self.folder is not None and bool(key) and self._path(key).is_file()
+
     def get(self, key: str) -> list[dict] | None:
         if self.folder is None or not key:
             return None

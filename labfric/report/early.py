@@ -63,15 +63,13 @@ def _idle_priority() -> None:
 def _draw_early(reg, jobs: list[tuple[str, Any, str, tuple | None]], conn) -> None:
     """The drawing process: each job's sections sent as (key, sections, sheet place, sheets) once
     drawn (a step's workbook sheets made too, ``labfric.report.workbook.sheets_of_result``)."""
-    import gc
-
-    from labfric.report.page import COLLECT_EVERY_SECTIONS, _draw_one, _quiet_worker
+    from labfric.report.page import _draw_collecting, _quiet_worker
     from labfric.report.workbook import sheets_of_result
 
     _idle_priority()
     _quiet_worker()  # silent, ends with the run, its collector off
-    for count, (kind, obj, key, place) in enumerate(jobs, start=1):
-        items = _draw_one((reg, kind, obj))
+    for kind, obj, key, place in jobs:
+        items = _draw_collecting((reg, kind, obj))
         sheets = None
         if place is not None:
             try:
@@ -79,8 +77,6 @@ def _draw_early(reg, jobs: list[tuple[str, Any, str, tuple | None]], conn) -> No
             except Exception:  # the workbook makes it again, and says what is wrong
                 sheets = None
         conn.send((key, items, place, sheets))
-        if count % COLLECT_EVERY_SECTIONS == 0:
-            gc.collect()
     conn.close()
 
 
@@ -174,7 +170,7 @@ class EarlyDrawing:
             if not key or key in self._given:
                 continue
             self._given.add(key)
-            if self._cache.folder is not None and self._cache._path(key).is_file():
+            if self._cache.holds(key):
                 continue  # the page takes it from the cache (and the workbook its sheets)
             jobs.append((kind, obj, key, places.get(obj.name) if kind == "step" and obj.key else None))
         return jobs

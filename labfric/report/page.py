@@ -150,16 +150,22 @@ COLLECT_EVERY_SECTIONS = 16
 _SECTIONS_DRAWN = [0]
 
 
-def _draw_in_worker(index: int) -> list[dict]:
+def _draw_collecting(job) -> list[dict]:
+    """``_draw_one`` in a drawing process whose collector is off (``_quiet_worker``): its garbage
+    collected once per ``COLLECT_EVERY_SECTIONS`` sections."""
     import gc
 
-    reg, jobs = _DRAW_STATE[0]
     try:
-        return _draw_one((reg,) + tuple(jobs[index]))
+        return _draw_one(job)
     finally:
         _SECTIONS_DRAWN[0] += 1
         if _SECTIONS_DRAWN[0] % COLLECT_EVERY_SECTIONS == 0:
             gc.collect()
+
+
+def _draw_in_worker(index: int) -> list[dict]:
+    reg, jobs = _DRAW_STATE[0]
+    return _draw_collecting((reg,) + tuple(jobs[index]))
 
 
 def report_workers() -> int:
