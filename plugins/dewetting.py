@@ -349,12 +349,8 @@ def _drainage(micro, params: dict, modulus_of, viscosity: float, speeds, sets, c
             scale = face.pressure_scale_Pa * E  # p* = pi E* A / lambda
         # the patch sets squeeze_out.alpha_curve evaluates at each speed: the solved speeds around it
         ordered = sorted(sets, key=lambda s: s.speed_m_s)
-        solved = np.log10([s.speed_m_s for s in ordered])
-        pairs = []
-        for i, x in enumerate(v):
-            k = int(np.searchsorted(solved, math.log10(x)))
-            lo, hi = max(0, min(k - 1, len(ordered) - 1)), min(k, len(ordered) - 1)
-            pairs += [(i, ordered[m]) for m in sorted({lo, hi})]
+        pairs = [(i, ordered[m]) for i, (_, lo, hi) in enumerate(squeeze_out.speed_brackets(v, ordered))
+                 for m in sorted({lo, hi})]
         n = np.array([s.widths_m.size for _, s in pairs])
         p = np.concatenate([s.pressures_Pa for _, s in pairs]) * load
         ell = np.concatenate([0.5 * s.widths_m for _, s in pairs]) if band else np.full(n.sum(), 0.5 * width)

@@ -626,6 +626,18 @@ def band_modulus(band: SelfAffineBand, v: float, modulus_of, shared: dict | None
     return shared[key]
 
 
+def speed_brackets(speeds, sets: list[PatchSet]) -> list[tuple[float, int, int]]:
+    """Per speed v: (v, lo, hi), the indices of the patch sets (``sets`` sorted by speed) solved
+    around v in log speed, which ``alpha_curve`` interpolates between (the nearest one twice
+    outside their range)."""
+    solved = np.log10([s.speed_m_s for s in sets])
+    brackets = []
+    for v in np.asarray(speeds, float):
+        j = int(np.searchsorted(solved, math.log10(v)))
+        brackets.append((float(v), max(0, min(j - 1, len(sets) - 1)), min(j, len(sets) - 1)))
+    return brackets
+
+
 def alpha_curve(speeds, patch_sets: list[PatchSet], liquid: Liquid, modulus_of, geometry: str = "disc",
                 start_film_m: float = math.inf, micro: "MicroScale | SelfAffineBand | None" = None,
                 drainage=None, shared: dict | None = None) -> dict:
@@ -637,12 +649,10 @@ def alpha_curve(speeds, patch_sets: list[PatchSet], liquid: Liquid, modulus_of, 
         raise InputError("squeeze-out: no contact patches (the hysteresis solution has no loaded points)")
     solved = np.log10([s.speed_m_s for s in sets])
     rows, outside = [], []
-    for v in np.asarray(speeds, float):
+    for v, lo, hi in speed_brackets(speeds, sets):
         lv = math.log10(v)
-        j = int(np.searchsorted(solved, lv))
         if lv < solved[0] - 1e-9 or lv > solved[-1] + 1e-9:
             outside.append(float(v))
-        lo, hi = max(0, min(j - 1, len(sets) - 1)), min(j, len(sets) - 1)
         E_band = band_modulus(micro, v, modulus_of, shared) if isinstance(micro, SelfAffineBand) else None
         weight = 0.0 if hi == lo else float(np.clip((lv - solved[lo]) / (solved[hi] - solved[lo]), 0.0, 1.0))
         # at a solved speed one neighbour has the whole weight: the other is not evaluated ((1 - w) a + w b
