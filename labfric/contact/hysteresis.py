@@ -424,7 +424,7 @@ def _spectral_result(p: HysteresisProblem, block, speeds, notes: list[str], t0: 
     if len(curves) > 1:
         data["mu_hys_per_scale"] = [{"scale": g.describe(), "mu_hys": c.mu} for g, c in zip(groups, curves)]
     data["dissipation_profile"] = _spectral_dissipation_profiles(groups, curves, block, speeds, p.depth_points,
-                                                                 workers=p.workers, pool=pool)
+                                                                 pool=pool)
     data["dissipation_profile_method"] = (
         "spectral: q(y) = sum_n 2 omega_n Im(s_n : conj e_n), the x-mean loss of each surface harmonic's "
         "plane-strain field (Airy stress function, bonded back), summed over the scales; fit: least squares "
@@ -660,8 +660,7 @@ def _profile_entry(speed: float, depths, q) -> dict:
             "Q0_W_m3": Q0, "a_1_m": a, "r_squared": r2}
 
 
-def _spectral_dissipation_profiles(groups, curves, block, speeds, depth_points: int, workers: int = 1,
-                                   pool=None) -> list[dict]:
+def _spectral_dissipation_profiles(groups, curves, block, speeds, depth_points: int, pool=None) -> list[dict]:
     """Per speed, the x-mean dissipation density q(y) (W/m^3) against the depth below the surface,
     from the harmonic solution (``contact.spectral.dissipation_profile``), summed over the scales
     when they are computed separately, and its exponential fit. The depths are log-spaced from
@@ -669,10 +668,10 @@ def _spectral_dissipation_profiles(groups, curves, block, speeds, depth_points: 
     ``depth_points`` over that span, and continued at the same density up from a tenth of the
     finest grid cell where that lies shallower: a measured profile's finest scales dissipate within
     microns (on the demo's granite band below 15.2 mm, 77 % of the power lay above period/1000 =
-    0.1 mm, where the heat build-up could only place it at half that depth). With ``workers`` > 1
-    the states are shared out over a pool (each is independent: on the demo's granite, four states
-    of up to 65536 points, 0.35 s of CPU that would otherwise follow the ladder's pool one after
-    the other; ``pool``: the ladder's, when the caller has one open)."""
+    0.1 mm, where the heat build-up could only place it at half that depth). With ``pool`` (the
+    ladder's, open when the step has workers) the states are shared out over it (each is
+    independent: on the demo's granite, four states of up to 65536 points, 0.35 s of CPU that
+    would otherwise follow the ladder one after the other)."""
     from labfric.contact.spectral import default_depths, dissipation_profile
 
     period = max(float(g.period_m) for g in groups)
@@ -685,11 +684,6 @@ def _spectral_dissipation_profiles(groups, curves, block, speeds, depth_points: 
     states = [c.states[i] for i in range(len(speeds)) for c in curves]
     if pool is not None and len(states) > 1:
         qs = list(pool.map(dissipation_profile, states, [block] * len(states), [depths] * len(states)))
-    elif workers and workers > 1 and len(states) > 1:
-        from labfric.processes import worker_pool
-
-        with worker_pool(min(int(workers), len(states))) as own:
-            qs = list(own.map(dissipation_profile, states, [block] * len(states), [depths] * len(states)))
     else:
         qs = [dissipation_profile(s, block, depths) for s in states]
     out = []
