@@ -50,7 +50,8 @@ def drawing_shortcuts():
     if not shortcuts_apply():
         yield
         return
-    with _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
+    from labfric.report.shortcuts_text import text_shortcuts  # entered first: the text side's, under these
+    with text_shortcuts(), _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
             _marker_copies_shallow(), _ticks_drawn_together(), _legend_placed_once_per_pass(), \
             _font_entries_shared(), _box_unions_at_once():
         yield
