@@ -1,0 +1,186 @@
+"""The text side of the report's drawing shortcuts (``labfric.report.shortcuts_text``): each one on
+and off, the same SVG byte for byte under matplotlib's default style and under another one, and
+each one doing what it is there for (fewer texts measured, laid out or packed again)."""
+
+from __future__ import annotations
+
+import contextlib
+import functools
+
+import pytest
+
+#: the shortcuts of shortcuts_text, each entered by text_shortcuts
+SHORTCUTS = ("_tick_label_boxes_across_renderers", "_text_layouts_across_renderers", "_legend_boxes_across_renderers")
+#: matplotlib's default style, and another: other sizes for every kind of text, ticks inside
+STYLES = ({}, {"font.size": 9.0, "xtick.labelsize": 8.5, "ytick.direction": "in", "legend.fontsize": 8.0,
+               "axes.titlesize": 11.0, "legend.title_fontsize": 9.0})
+
+
+def _texty_figure(rasterized: bool = False):
+    """What the report's figures hold, text first: log axes with mathtext tick labels (a label at
+    every decade, unlabelled minor ticks), rotated tick labels, a twin axis, an offset text, axis
+    labels with mathtext, two lines, a title on the left, a legend placed by ``loc="best"`` with a
+    title and a label of two lines, a legend of two columns in "expand" mode above its axes, a colour
+    bar, a figure legend outside the axes (the canvas grows to it) and a figure text."""
+    import numpy as np
+    from matplotlib.cm import ScalarMappable
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(8.0, 3.6), layout="constrained")
+    ax1, ax2 = fig.subplots(1, 2)
+    x = np.geomspace(1e-4, 1e1, 30)
+    ax1.loglog(x, 2e5 * x ** 0.4, "o-", ms=2.0, label="$G'$", rasterized=rasterized)
+    ax1.loglog(x, 1e5 * x ** 0.6, "--", label="$G''$\nloss modulus")
+    ax1.set_xlabel(r"reduced frequency $\omega a_T$ (rad/s)")
+    ax1.set_ylabel("modulus (Pa)")
+    ax1.set_title("master curve", loc="left")
+    ax1.legend(loc="best", title="moduli", fontsize=7.5)
+    ax1.tick_params(axis="x", labelrotation=30)
+    twin = ax1.twinx()
+    twin.plot(x, np.linspace(0.1, 0.5, x.size), color="k", lw=0.8)
+    twin.set_ylabel(r"tan $\delta$")
+    ax2.plot([0.0, 1.0, 2.0], [1e4 + 1, 1e4 + 2.5, 1e4 + 3], label="friction")
+    ax2.plot([0.0, 1.0, 2.0], [1e4 + 2, 1e4 + 1.5, 1e4 + 1], label="hysteresis")
+    ax2.legend(loc="lower left", bbox_to_anchor=(0.0, 1.02, 1.0, 0.2), mode="expand", ncol=2)
+    ax2.set_xlabel("sliding distance (m)")
+    fig.colorbar(ScalarMappable(), ax=ax2, label="temperature (°C)")
+    fig.legend(["a figure legend"], loc="center left", bbox_to_anchor=(1.0, 0.5))
+    fig.text(0.01, 0.01, "a note in the corner", fontsize=7.5)
+    return fig
+
+
+def _svg(style: dict, rasterized: bool = False) -> str:
+    import matplotlib
+
+    from labfric.report.figures import to_svg
+
+    with matplotlib.rc_context(style):
+        return to_svg(_texty_figure(rasterized))
+
+
+def _without(monkeypatch, *names: str) -> None:
+    import labfric.report.shortcuts_text as shortcuts_text
+
+    for name in names:
+        monkeypatch.setattr(shortcuts_text, name, contextlib.nullcontext)
+
+
+@functools.cache
+def _with_every_shortcut(style_index: int, rasterized: bool = False) -> str:
+    """The figure as the report draws it, every shortcut on (drawn twice: the second from what the
+    first left in the process' text layouts, the same bytes)."""
+    first = _svg(STYLES[style_index], rasterized)
+    assert _svg(STYLES[style_index], rasterized) == first
+    return first
+
+
+@pytest.mark.parametrize("style_index", range(len(STYLES)), ids=("default", "other"))
+@pytest.mark.parametrize("name", SHORTCUTS)
+def test_each_text_shortcut_changes_no_byte(monkeypatch, name, style_index):
+    """The figure drawn by the report (``to_svg``: the measuring pass, the drawing, every other
+    shortcut on) with the shortcut and without it: the same SVG, byte for byte."""
+    with_it = _with_every_shortcut(style_index)
+    _without(monkeypatch, name)
+    assert _svg(STYLES[style_index]) == with_it
+
+
+@pytest.mark.parametrize("style_index", range(len(STYLES)), ids=("default", "other"))
+def test_text_shortcuts_together_change_no_byte_and_leave_rasterizing_to_matplotlib(monkeypatch, style_index):
+    """All three on against all three off, for the figure as it is and with a rasterized line (the
+    mixed-mode renderer then draws that line with Agg, as it does the colour bar: no answer is
+    shared with the Agg renderer)."""
+    fast = [_with_every_shortcut(style_index), _with_every_shortcut(style_index, rasterized=True)]
+    assert fast[1].count("<image") == fast[0].count("<image") + 1
+    _without(monkeypatch, *SHORTCUTS)
+    assert [_svg(STYLES[style_index]), _svg(STYLES[style_index], rasterized=True)] == fast
+
+
+def _counted(monkeypatch, owner, name: str) -> list:
+    """Calls of matplotlib's own ``owner.name`` (what the shortcuts wrap), counted."""
+    calls = [0]
+    original = getattr(owner, name)
+
+    def counted(*args, **kwargs):
+        calls[0] += 1
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(owner, name, counted)
+    return calls
+
+
+@pytest.mark.parametrize("name, owner_name", [
+    ("_tick_label_boxes_across_renderers", "axis"),
+    ("_text_layouts_across_renderers", "text"),
+    ("_legend_boxes_across_renderers", "packers"),
+])
+def test_each_text_shortcut_spares_matplotlib_work(monkeypatch, name, owner_name):
+    """With the shortcut matplotlib measures tick labels, lays out texts or packs legends fewer
+    times for the same figure: the shortcut is in use on the report's path (a shortcut that no
+    longer applied would still pass the byte tests)."""
+    from matplotlib.axis import Axis
+    from matplotlib.offsetbox import HPacker, VPacker
+    from matplotlib.text import Text
+
+    import labfric.report.shortcuts_text as shortcuts_text
+
+    def count(on: bool) -> int:
+        with monkeypatch.context() as patch:
+            patch.setattr(shortcuts_text, "_LAYOUTS", {})
+            if not on:
+                _without(patch, name)
+            if owner_name == "axis":
+                calls = [_counted(patch, Axis, "_get_ticklabel_bboxes")]
+            elif owner_name == "text":
+                import labfric.report.shortcuts as shortcuts
+
+                patch.setattr(shortcuts, "_TEXT_LAYOUTS", {})  # the other shortcuts' layouts: made again too
+                calls = [_counted(patch, Text, "_get_layout")]
+            else:
+                calls = [_counted(patch, VPacker, "_get_bbox_and_child_offsets"),
+                         _counted(patch, HPacker, "_get_bbox_and_child_offsets")]
+            _svg({})
+            return sum(c[0] for c in calls)
+
+    on, off = count(True), count(False)
+    assert 0 < on < off
+
+
+def test_svg_kind_is_the_svg_renderer_alone_or_wrapped_while_drawing_vectors():
+    import io
+
+    from matplotlib.backends.backend_agg import RendererAgg
+    from matplotlib.backends.backend_mixed import MixedModeRenderer
+    from matplotlib.backends.backend_svg import RendererSVG
+    from matplotlib.figure import Figure
+
+    from labfric.report.shortcuts_text import _svg_kind
+
+    svg = RendererSVG(100, 100, io.StringIO())
+    mixed = MixedModeRenderer(Figure(), 1.0, 1.0, 72, svg)
+    assert _svg_kind(svg) == _svg_kind(mixed) == "svg"
+    assert _svg_kind(RendererAgg(10, 10, 72)) is None
+    mixed.start_rasterizing()
+    try:
+        assert _svg_kind(mixed) is None
+    finally:
+        mixed.stop_rasterizing()
+    assert _svg_kind(mixed) == "svg"
+
+
+def test_text_shortcuts_only_under_the_tested_matplotlib_release(monkeypatch):
+    """Entered from ``drawing_shortcuts`` alone, after its release check: under another release
+    matplotlib's own methods stay in place while a figure is drawn."""
+    from matplotlib.axis import Axis
+    from matplotlib.offsetbox import HPacker
+    from matplotlib.text import Text
+
+    import labfric.report.shortcuts as shortcuts
+
+    originals = (Axis._get_ticklabel_bboxes, Text._get_layout, HPacker._get_bbox_and_child_offsets)
+    monkeypatch.setattr(shortcuts, "shortcuts_apply", lambda version=None: False)
+    with shortcuts.drawing_shortcuts():
+        assert (Axis._get_ticklabel_bboxes, Text._get_layout, HPacker._get_bbox_and_child_offsets) == originals
+    monkeypatch.undo()
+    with shortcuts.drawing_shortcuts():
+        assert Text._get_layout is not originals[1] and HPacker._get_bbox_and_child_offsets is not originals[2]
+    assert (Axis._get_ticklabel_bboxes, Text._get_layout, HPacker._get_bbox_and_child_offsets) == originals
