@@ -42,6 +42,8 @@ from __future__ import annotations
 
 from contextlib import contextmanager
 
+import numpy as np
+
 
 @contextmanager
 def text_shortcuts():
@@ -49,7 +51,9 @@ def text_shortcuts():
     ``shortcuts.drawing_shortcuts``: none under a matplotlib release it was not tested on). Each
     wraps what is in place when it is entered and keys its answers by renderer kind, not renderer,
     so it holds inside or outside the shortcuts of ``labfric.report.shortcuts``."""
-    with _text_layouts_across_renderers(), _tick_label_boxes_across_renderers(), _legend_boxes_across_renderers():
+    # the anchors entered before the boxes: the boxes' memo asks them on a miss
+    with _text_layouts_across_renderers(), _tick_label_anchors_at_once(), _tick_label_boxes_across_renderers(), \
+            _legend_boxes_across_renderers():
         yield
 
 
@@ -82,10 +86,10 @@ def _svg_kind(renderer) -> str | None:
 
 
 def _font_key(prop) -> tuple:
-    """What a ``FontProperties`` is compared by (its own ``__hash__`` hashes these), as a tuple
-    that a later change of the object cannot change."""
-    return (tuple(prop.get_family()), prop.get_slant(), prop.get_variant(), prop.get_weight(), prop.get_stretch(),
-            prop.get_size(), prop.get_file(), prop.get_math_fontfamily())
+    """What a ``FontProperties`` is compared by (matplotlib 3.11's ``__hash__`` hashes its attribute
+    values, ``__eq__`` compares the hashes): the values themselves, a tuple that a later change of
+    the object cannot change."""
+    return tuple(prop.__dict__.values())
 
 
 def _layout_key(text) -> tuple | None:
@@ -178,6 +182,54 @@ def _tick_label_boxes_across_renderers():
             yield
         finally:
             memo.clear()
+
+
+def _extents_at_once(labels: list, renderer) -> list:
+    """What ``label.get_window_extent(renderer)`` gives for each label (visible texts of matplotlib's
+    own class), with the anchors of the labels that share a transform transformed in one call."""
+    from matplotlib.transforms import Bbox
+
+    boxes: list = [None] * len(labels)
+    by_transform: dict = {}
+    for i, label in enumerate(labels):
+        by_transform.setdefault(id(label.get_transform()), []).append(i)
+    for places in by_transform.values():
+        transform = labels[places[0]].get_transform()
+        anchors = transform.transform(np.array([labels[i].get_unitless_position() for i in places], dtype=float))
+        for i, (x, y) in zip(places, anchors):
+            label = labels[i]
+            if label.get_text() == "":
+                boxes[i] = Bbox.from_bounds(x, y, 0, 0)  # an empty label: a point where its anchor is
+            else:
+                label._renderer = renderer  # as get_window_extent leaves it
+                boxes[i] = label._get_layout(renderer)[0].translated(x, y)
+    return boxes
+
+
+@contextmanager
+def _tick_label_anchors_at_once():
+    """An axis' tick label boxes (``Axis._get_ticklabel_bboxes``) with the labels' anchors placed by
+    one call of their transform instead of one call per label. ``Text.get_window_extent`` puts a
+    label's layout box at its anchor, the label's position through its transform (for an empty
+    label, most minor tick labels of a log axis, a box of no size at the anchor); a tick's labels of
+    one side share their transform, and a transform maps each point of an array on its own, by the
+    same operations as a single point (a scale's function is a numpy ufunc over the points, the
+    affine part ``affine_transform`` row by row), so each box is the same number for number. Only for
+    matplotlib's ``Text`` asked with a renderer (an axis of another kind, or no renderer: matplotlib)."""
+    from matplotlib.axis import Axis
+    from matplotlib.text import Text
+
+    previous = Axis._get_ticklabel_bboxes
+
+    def label_boxes(axis, ticks, renderer):
+        first = [t.label1 for t in ticks if t.label1.get_visible() and t.label1.get_in_layout()]
+        second = [t.label2 for t in ticks if t.label2.get_visible() and t.label2.get_in_layout()]
+        if renderer is None or any(type(label) is not Text for label in first + second):
+            return previous(axis, ticks, renderer)
+        return _extents_at_once(first, renderer), _extents_at_once(second, renderer)
+
+    with _replaced(Axis, _get_ticklabel_bboxes=label_boxes):
+        yield
 
 
 def _box_key(box) -> tuple | None:

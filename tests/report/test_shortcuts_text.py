@@ -10,7 +10,8 @@ import functools
 import pytest
 
 #: the shortcuts of shortcuts_text, each entered by text_shortcuts
-SHORTCUTS = ("_tick_label_boxes_across_renderers", "_text_layouts_across_renderers", "_legend_boxes_across_renderers")
+SHORTCUTS = ("_tick_label_boxes_across_renderers", "_tick_label_anchors_at_once", "_text_layouts_across_renderers",
+             "_legend_boxes_across_renderers")
 #: matplotlib's default style, and another: other sizes for every kind of text, ticks inside
 STYLES = ({}, {"font.size": 9.0, "xtick.labelsize": 8.5, "ytick.direction": "in", "legend.fontsize": 8.0,
                "axes.titlesize": 11.0, "legend.title_fontsize": 9.0})
@@ -86,7 +87,7 @@ def test_each_text_shortcut_changes_no_byte(monkeypatch, name, style_index):
 
 @pytest.mark.parametrize("style_index", range(len(STYLES)), ids=("default", "other"))
 def test_text_shortcuts_together_change_no_byte_and_leave_rasterizing_to_matplotlib(monkeypatch, style_index):
-    """All three on against all three off, for the figure as it is and with a rasterized line (the
+    """All four on against all four off, for the figure as it is and with a rasterized line (the
     mixed-mode renderer then draws that line with Agg, as it does the colour bar: no answer is
     shared with the Agg renderer)."""
     fast = [_with_every_shortcut(style_index), _with_every_shortcut(style_index, rasterized=True)]
@@ -110,6 +111,7 @@ def _counted(monkeypatch, owner, name: str) -> list:
 
 @pytest.mark.parametrize("name, owner_name", [
     ("_tick_label_boxes_across_renderers", "axis"),
+    ("_tick_label_anchors_at_once", "extent"),
     ("_text_layouts_across_renderers", "text"),
     ("_legend_boxes_across_renderers", "packers"),
 ])
@@ -117,7 +119,6 @@ def test_each_text_shortcut_spares_matplotlib_work(monkeypatch, name, owner_name
     """With the shortcut matplotlib measures tick labels, lays out texts or packs legends fewer
     times for the same figure: the shortcut is in use on the report's path (a shortcut that no
     longer applied would still pass the byte tests)."""
-    from matplotlib.axis import Axis
     from matplotlib.offsetbox import HPacker, VPacker
     from matplotlib.text import Text
 
@@ -128,8 +129,10 @@ def test_each_text_shortcut_spares_matplotlib_work(monkeypatch, name, owner_name
             patch.setattr(shortcuts_text, "_LAYOUTS", {})
             if not on:
                 _without(patch, name)
-            if owner_name == "axis":
-                calls = [_counted(patch, Axis, "_get_ticklabel_bboxes")]
+            if owner_name == "axis":  # the labels measured (by the anchors' shortcut, under the boxes')
+                calls = [_counted(patch, shortcuts_text, "_extents_at_once")]
+            elif owner_name == "extent":  # each label measured alone, its anchor transformed alone
+                calls = [_counted(patch, Text, "get_window_extent")]
             elif owner_name == "text":
                 import labfric.report.shortcuts as shortcuts
 
@@ -184,3 +187,44 @@ def test_text_shortcuts_only_under_the_tested_matplotlib_release(monkeypatch):
     with shortcuts.drawing_shortcuts():
         assert Text._get_layout is not originals[1] and HPacker._get_bbox_and_child_offsets is not originals[2]
     assert (Axis._get_ticklabel_bboxes, Text._get_layout, HPacker._get_bbox_and_child_offsets) == originals
+
+
+def test_tick_label_anchors_at_once_are_matplotlibs_boxes():
+    """Every tick label box of axes of every scale the report uses (log with unlabelled minor ticks,
+    symlog, linear with an offset and rotated labels, categories, a twin), by ``_extents_at_once``
+    (one transform call for the labels that share one) against matplotlib's own
+    ``Text.get_window_extent``, label by label: the same numbers, to the bit."""
+    import io
+
+    import numpy as np
+    from matplotlib.backends.backend_svg import RendererSVG
+    from matplotlib.figure import Figure
+
+    from labfric.report.shortcuts_text import _extents_at_once
+
+    fig = Figure(figsize=(7.0, 5.0), dpi=72)
+    (log, symlog), (linear, categories) = fig.subplots(2, 2)
+    log.loglog(np.geomspace(2e-3, 4e-1, 9), np.geomspace(1e3, 1e9, 9))  # x: minor ticks, most unlabelled
+    symlog.plot([-30.0, 0.0, 50.0], [-1e3, 1.0, 1e4])
+    symlog.set_yscale("symlog", linthresh=1.0)
+    symlog.twinx().plot([0.0, 1.0], [0.25, 0.75])
+    linear.plot([0.0, 1.0, 2.0], [1e5 + 1.0, 1e5 + 2.0, 1e5 + 4.0])
+    linear.tick_params(axis="x", labelrotation=35)
+    categories.bar(["dry", "water", "water + soap"], [0.9, 0.5, 0.3])
+    renderer = RendererSVG(7.0 * 72, 5.0 * 72, io.StringIO())
+    fig.draw(renderer)
+    compared = empty = 0
+    for ax in fig.axes:
+        for axis in (ax.xaxis, ax.yaxis):
+            ticks = axis._update_ticks()
+            for part in ("label1", "label2"):
+                labels = [getattr(t, part) for t in ticks]
+                labels = [label for label in labels if label.get_visible() and label.get_in_layout()]
+                theirs = [label.get_window_extent(renderer).get_points() for label in labels]
+                ours = [box.get_points() for box in _extents_at_once(labels, renderer)]
+                assert len(ours) == len(theirs)
+                for a, b in zip(ours, theirs):
+                    np.testing.assert_array_equal(a, b)
+                compared += len(labels)
+                empty += sum(1 for label in labels if not label.get_text())
+    assert compared >= 40 and empty >= 8, (compared, empty)  # labelled and unlabelled ticks both compared
