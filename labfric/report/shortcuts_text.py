@@ -94,14 +94,16 @@ def _font_key(prop) -> tuple:
 
 def _layout_key(text) -> tuple | None:
     """Everything a text's layout (``Text._get_layout``) is computed from but the renderer and the
-    resolution: its string, font, rotation, alignments and line spacing; None for what this module
+    resolution: its string (and whether its dollars mean mathtext), font, rotation, alignments and
+    line spacing; None for what this module
     leaves to matplotlib (a text that wraps, whose width depends on where it stands; TeX; a
     rotation that follows the text's transform; a class of text other than matplotlib's own)."""
     if type(text).__name__ not in ("Text", "Annotation") or text.get_wrap() or text.get_usetex() \
             or getattr(text, "_transform_rotates_text", False):
         return None
-    return (text.get_text(), _font_key(text._fontproperties), text.get_rotation(), text.get_rotation_mode(),
-            text._horizontalalignment, text._verticalalignment, text._get_multialignment(), text._linespacing)
+    return (text.get_text(), text.get_parse_math(), _font_key(text._fontproperties), text.get_rotation(),
+            text.get_rotation_mode(), text._horizontalalignment, text._verticalalignment, text._get_multialignment(),
+            text._linespacing)
 
 
 #: text layouts by (layout key, resolution, renderer kind), kept for the process as
@@ -184,6 +186,30 @@ def _tick_label_boxes_across_renderers():
             memo.clear()
 
 
+def _pointwise_exact(transform) -> bool:
+    """Whether ``transform`` maps an array of points to the very numbers it gives each point alone:
+    made of affine parts (matplotlib's ``affine_transform``, row by row) and base-10 or base-2 log
+    scales (numpy's ``log10``/``log2``, whose loop takes the same path for one element as for many),
+    joined by composition, blending or a wrapper. Not the natural logarithm (symlog, a base-e log
+    scale): numpy may take a SIMD path for some arrays and the C library's for others, which can
+    differ in the last bit; nor any other scale or transform."""
+    from matplotlib.scale import LogTransform
+    from matplotlib.transforms import BlendedGenericTransform, CompositeGenericTransform, TransformWrapper
+
+    if transform.is_affine:
+        return True
+    kind = type(transform)
+    if kind is LogTransform:
+        return transform.base in (10, 2)
+    if kind is CompositeGenericTransform:
+        return _pointwise_exact(transform._a) and _pointwise_exact(transform._b)
+    if kind is BlendedGenericTransform:
+        return _pointwise_exact(transform._x) and _pointwise_exact(transform._y)
+    if kind is TransformWrapper:
+        return _pointwise_exact(transform._child)
+    return False
+
+
 def _extents_at_once(labels: list, renderer) -> list:
     """What ``label.get_window_extent(renderer)`` gives for each label (visible texts of matplotlib's
     own class), with the anchors of the labels that share a transform transformed in one call."""
@@ -195,6 +221,10 @@ def _extents_at_once(labels: list, renderer) -> list:
         by_transform.setdefault(id(label.get_transform()), []).append(i)
     for places in by_transform.values():
         transform = labels[places[0]].get_transform()
+        if len(places) == 1 or not _pointwise_exact(transform):
+            for i in places:
+                boxes[i] = labels[i].get_window_extent(renderer)
+            continue
         anchors = transform.transform(np.array([labels[i].get_unitless_position() for i in places], dtype=float))
         for i, (x, y) in zip(places, anchors):
             label = labels[i]
@@ -213,8 +243,9 @@ def _tick_label_anchors_at_once():
     label's layout box at its anchor, the label's position through its transform (for an empty
     label, most minor tick labels of a log axis, a box of no size at the anchor); a tick's labels of
     one side share their transform, and a transform maps each point of an array on its own, by the
-    same operations as a single point (a scale's function is a numpy ufunc over the points, the
-    affine part ``affine_transform`` row by row), so each box is the same number for number. Only for
+    same operations as a single point where it is made of affine parts and base-10 or base-2 log
+    scales (``_pointwise_exact``; any other transform: each label alone), so each box is the same
+    number for number. Only for
     matplotlib's ``Text`` asked with a renderer (an axis of another kind, or no renderer: matplotlib)."""
     from matplotlib.axis import Axis
     from matplotlib.text import Text

@@ -228,3 +228,25 @@ def test_tick_label_anchors_at_once_are_matplotlibs_boxes():
                 compared += len(labels)
                 empty += sum(1 for label in labels if not label.get_text())
     assert compared >= 40 and empty >= 8, (compared, empty)  # labelled and unlabelled ticks both compared
+
+
+def test_anchors_at_once_only_through_transforms_exact_point_by_point():
+    """Log scales of base 10 and 2 and affine transforms batch; the natural logarithm (symlog, a
+    base-e log scale: numpy may compute it by another path for another array) does not."""
+    from matplotlib.figure import Figure
+
+    from labfric.report.shortcuts_text import _pointwise_exact
+
+    fig = Figure()
+    ax = fig.subplots()
+    ax.set_xscale("log")
+    ax.set_yscale("log", base=2)
+    tick = ax.xaxis.get_major_ticks()[0]
+    assert _pointwise_exact(tick.label1.get_transform()) and _pointwise_exact(ax.transData)
+    ax.set_yscale("symlog")
+    assert not _pointwise_exact(ax.transData)
+    ax.set_yscale("log", base=2.718281828459045)
+    assert not _pointwise_exact(ax.transData)
+    ax.set_xscale("linear")
+    ax.set_yscale("linear")
+    assert _pointwise_exact(ax.transData) and ax.transData.is_affine
