@@ -227,11 +227,15 @@ _LABELS_WARM: list = []  # one True per axis of _LABEL_AXES whose tick labels ar
 
 
 def warm_matplotlib() -> None:
-    """Import matplotlib, its SVG backend and its fonts, and build the mathtext grammar, before the
-    workers fork: each inherits them (and the shared text caches) instead of paying for them. Once
-    per process (0.55 s on the shared 2-core machine, before the workers can start): a caller with
-    idle time before the report (a run waiting for its step workers, in its main thread: a thread
-    importing while a pool forks could hand the child a held import lock) may call it earlier."""
+    """Import matplotlib, its SVG backend and its fonts, build the mathtext grammar and parse the
+    log tick labels of the common decades (``COMMON_DECADES``), before the workers fork: each
+    inherits them (and the shared text caches) instead of paying for them. The demo's two workers
+    each parsed those labels for themselves (about 40 parses each, 7 ms apiece); parsed here once
+    (0.2 s), the report's CPU falls by about that much and its wall time stays (what the parent
+    spends the workers no longer do). Once per process (0.55 s on the shared 2-core machine, and
+    the labels, before the workers can start): a caller with idle time before the report (a run
+    waiting for its step workers, in its main thread: a thread importing while a pool forks could
+    hand the child a held import lock) may call it earlier."""
     if _WARM:
         return
     _warm_matplotlib()
@@ -288,17 +292,36 @@ def warm_report_drawing_part() -> bool:
     return len(_LABELS_WARM) >= len(_LABEL_AXES)
 
 
+#: the decades whose log tick labels ("$10^{-3}$") both drawing workers of the demo's first report
+#: parsed, each for itself: parsed once in warm_matplotlib instead (measured in the module
+#: docstring of ``labfric.report.shortcuts_text``)
+COMMON_DECADES = range(-16, 9)
+
+
 def _warm_matplotlib() -> None:
-    from matplotlib.backends import backend_svg  # noqa: F401
+    import io
+
+    from matplotlib.backends import backend_svg
     from matplotlib.figure import Figure
 
-    from labfric.report.figures import to_svg
+    from labfric.report.figures import shared_text_caches, to_svg
 
     fig = Figure(figsize=(2, 2))
     ax = fig.subplots()
     ax.set_xscale("log")
     ax.plot([1e-2, 1e2], [1, 2])
     to_svg(fig)
+    # the common log tick labels as the formatter writes them, with a tick label's font, into the
+    # shared mathtext and extent caches under the keys the drawing asks them by: the extent (the
+    # SVG renderer measures at 100 pt and scales) and the glyphs at the label's own size
+    label = ax.xaxis.get_major_ticks()[0].label1
+    strings = ax.xaxis.get_major_formatter().format_ticks([10.0 ** k for k in COMMON_DECADES])
+    with shared_text_caches():
+        renderer = backend_svg.RendererSVG(100, 100, io.StringIO())
+        prop = label.get_fontproperties()
+        for s in strings:
+            renderer.get_text_width_height_descent(s, prop, ismath=True)
+            renderer._text2path.mathtext_parser.parse(s, 72, prop)
 
 
 def _quiet_worker() -> None:

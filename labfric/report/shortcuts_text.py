@@ -28,14 +28,13 @@ draws figures with and without each and compares the SVG byte for byte.
   matplotlib packs each legend again from its texts for every question (its size, its offset, its
   drawing, each row's drawing: 800 packings for the demo's 89 legends).
 
-Not here, measured: mathtext parsing (81 parses of 40 strings for the demo's report, 7.6 ms each,
-0.6-0.9 s of CPU): each distinct label is parsed twice per process, once at 100 pt for its extent
-(``TextToPath`` measures at that size and scales) and once at its own size to draw its glyphs, and
-``figures.shared_text_caches`` already keeps both for the process. Parsing them in the parent
-before the workers fork (``page.warm_matplotlib``) moves that CPU in front of the fork rather than
-removing it: on the demo the two workers parsed 51 and 60 strings (0.26 and 0.49 s), the parent
-would parse the 66 log labels once (0.5 s) while both workers wait; ``page.warm_report_drawing``
-does it in the run's idle time instead, where it costs nothing.
+Not here, measured: mathtext parsing (81 parses of 40 strings for the demo's report, 5-7 ms each,
+0.6-0.9 s of CPU in one process). Each distinct label is parsed twice per process, once at 100 pt
+for its extent (``TextToPath`` measures at that size and scales) and once at its own size to draw
+its glyphs; ``figures.shared_text_caches`` keeps both for the process, and no byte-identical way
+to share one parse between the two sizes exists (the glyph metrics are rounded at each size). What
+the two drawing workers of the demo parsed twice, each for itself (the decade labels from 1e-16 to
+1e8: 35 of their 111 parses), ``page.warm_matplotlib`` now parses once before they fork (0.2 s).
 """
 
 from __future__ import annotations

@@ -250,3 +250,28 @@ def test_anchors_at_once_only_through_transforms_exact_point_by_point():
     ax.set_xscale("linear")
     ax.set_yscale("linear")
     assert _pointwise_exact(ax.transData) and ax.transData.is_affine
+
+
+def test_warm_matplotlib_parses_the_common_log_labels_under_the_drawings_keys(monkeypatch):
+    """After ``warm_matplotlib`` (fresh shared caches: what the drawing workers inherit) report
+    figures with log axes anywhere in 1e-16 .. 1e8 measure and draw their decade labels with no
+    mathtext parse: the warm-up parsed them under the very keys the measuring and the drawing ask."""
+    import labfric.report.figures as figures
+    import labfric.report.page as page
+
+    monkeypatch.setattr(page, "_WARM", [])
+    monkeypatch.setattr(figures, "_SHARED_TEXT_TO_PATH", [])
+    monkeypatch.setattr(figures, "_TEXT_EXTENTS", {})
+    page.warm_matplotlib()
+    parser = figures._SHARED_TEXT_TO_PATH[0].mathtext_parser
+    parsed = []
+    original = parser._parser.parse
+    monkeypatch.setattr(parser._parser, "parse", lambda s, *a, **k: parsed.append(s) or original(s, *a, **k))
+    for low in (-16, -9, -3, 4):
+        fig, ax = figures.new_figure(4.0, 3.0)
+        ax.loglog([10.0 ** low, 10.0 ** (low + 4)], [10.0 ** (low + 1), 10.0 ** (low + 4)], label="a line")
+        ax.set_xlabel("sliding speed (m/s)")
+        ax.legend()
+        figures.to_svg(fig)
+    assert not [s for s in parsed if "10^" in s], parsed
+    assert len(page.COMMON_DECADES) == 25 and min(page.COMMON_DECADES) == -16
