@@ -28,6 +28,13 @@ draws figures with and without each and compares the SVG byte for byte.
   matplotlib packs each legend again from its texts for every question (its size, its offset, its
   drawing, each row's drawing: 800 packings for the demo's 89 legends).
 
+Measured on the demo's first report (72 sections, 98 figures, ``python -m labfric.report.drawing_cost``
+on a finished run, this module's shortcuts and the warm-up's label parsing off and on in turns, 8
+times each, load 1.6-2.4 on 2 cores): 7.09 -> 6.49 s CPU at best, 7.9 -> 6.9 s at the median; in
+``to_svg`` 5.54 -> 4.95 s at best (0.2 s of it the label parsing moved to ``page.warm_matplotlib``,
+which that tool does not count); tick label extents measured 10,192 -> 1,900 times one by one, the
+SVG of every section the same byte for byte.
+
 Not here, measured: mathtext parsing (81 parses of 40 strings for the demo's report, 5-7 ms each,
 0.6-0.9 s of CPU in one process). Each distinct label is parsed twice per process, once at 100 pt
 for its extent (``TextToPath`` measures at that size and scales) and once at its own size to draw
