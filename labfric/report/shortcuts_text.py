@@ -101,9 +101,11 @@ def _font_key(prop) -> tuple:
 def _layout_key(text) -> tuple | None:
     """Everything a text's layout (``Text._get_layout``) is computed from but the renderer and the
     resolution: its string (and whether its dollars mean mathtext), font, rotation, alignments and
-    line spacing; None for what this module
-    leaves to matplotlib (a text that wraps, whose width depends on where it stands; TeX; a
-    rotation that follows the text's transform; a class of text other than matplotlib's own)."""
+    line spacing; None for what this module leaves to matplotlib (a text that wraps, whose width
+    depends on where it stands; TeX; a rotation that follows the text's transform; a class of text
+    other than matplotlib's own). The font is its properties, as in matplotlib's own text caches
+    and ``figures.shared_text_caches``: the font file a family name finds is taken to stay the same
+    for the process (rcParams' family lists are not changed between figures)."""
     if type(text).__name__ not in ("Text", "Annotation") or text.get_wrap() or text.get_usetex() \
             or getattr(text, "_transform_rotates_text", False):
         return None
