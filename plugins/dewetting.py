@@ -424,7 +424,7 @@ def _squeeze_out(inputs: Inputs, params: dict, speeds, warnings: list) -> Result
         liquid = _squeeze_liquid(case)
         drainage, drainage_source = _drainage(micro, params, E_of, liquid.viscosity_Pa_s, v, sets, texture, contacts)
         curve = squeeze_out.alpha_curve(v, sets, liquid, E_of, geometry, math.inf if h0 is None else float(h0), micro,
-                                        drainage, contacts)
+                                        drainage, contacts, params["micro_frame"])
         rows = curve["points"]
         if drainage is not None and liquid.spreading_N_m < 0:
             sealed = max(zip(texture["sealed"].tolist(), texture["n"].tolist()))
@@ -621,7 +621,7 @@ def report(result: Result) -> ReportSection:
 ANALYSIS = Analysis(
     name="dewetting",
     function=dewetting,
-    version="12",
+    version="13",
     description="squeeze-out, rupture and dewetting of the lubricant film per contact patch of a hysteresis "
                 "solution: predicted alpha(v); without one, v_d = S^2/(h_min eta E') (Eq. 113, Hamrock-Dowson h_min)",
     uses=("spreading", "mastering", "prony", "hysteresis", "roughness"),
@@ -666,6 +666,11 @@ ANALYSIS = Analysis(
                   "direction (the substrate's texture stays under it for block_length / v)"),
         Parameter("block_width", None, "m", "squeeze-out, drainage = rough: the block's width across the sliding "
                   "direction (grooves sealed across the sliding direction drain along it)"),
+        Parameter("micro_frame", "substrate", "", "squeeze-out with a finer scale: where its crests are. "
+                  "substrate = fixed in the substrate frame, the rubber streams over them (the multi-indenter's "
+                  "micro wave, a measured band; labfric.models.squeeze_out point 10); rubber = they travel with "
+                  "the rubber through the macro patch (a rough rubber on a smooth substrate; the model before "
+                  "dewetting v13)", type="str", choices=squeeze_out.FRAMES),
         Parameter("micro_cutoff", None, "m", "squeeze-out with a roughness result: the shortest wavelength the "
                   "measured self-affine spectrum is extended to (default 0.5e-6, the profilometer's lateral "
                   "resolution, physics.md section 7)"),

@@ -367,6 +367,38 @@ def patch_dry_fraction(contact_time, rupture_time, growth_time):
     return np.clip(np.nan_to_num(f, nan=0.0), 0.0, 1.0)
 
 
+#: where the finer scale's crests are (``evaluate``'s frame; point 10)
+FRAMES = ("substrate", "rubber")
+
+
+def crest_passage_time(half_width, v):
+    """Time (s) a film takes to cross a crest of length 2 b fixed in the substrate frame (point 10):
+    the liquid between the resting crest and the rubber sliding at v moves at their mean, v / 2
+    (Couette), so 2 b / (v / 2) = 4 b / v."""
+    return 4.0 * np.asarray(half_width, float) / v
+
+
+def crest_film_thickness(h_in, pressure, viscosity, half_width, v):
+    """Film (m) leaving a rigid flat crest of half-width b fixed in the substrate frame under the
+    rubber sliding at v (point 10): the strip squeeze film of point 1 over the passage time
+    ``crest_passage_time``; from a flooded valley (h_in -> inf) sqrt(eta v L / (4 p)), L = 2 b."""
+    return squeeze_film_thickness(h_in, crest_passage_time(half_width, v), pressure, viscosity, half_width, "strip")
+
+
+def crest_dry_fraction(v, rupture_time, half_width, v_d):
+    """Steady dry share of crests fixed in the substrate frame (point 10), the rubber sliding at v:
+    0 where the film crossing a crest does not reach its rupture film (``rupture_time``, from the
+    valley's film, is longer than the passage); 1 where it does and the dewetting front holds
+    against the incoming rubber (v_d > v); else no dry spot persists and only the transient one
+    of each passage counts (point 4's mean with t_c the passage time and t_g = b / v_d)."""
+    t_pass = crest_passage_time(half_width, v)
+    ts = np.asarray(rupture_time, float)
+    v_d = np.asarray(v_d, float)
+    with np.errstate(divide="ignore"):
+        transient = patch_dry_fraction(t_pass, ts, np.asarray(half_width, float) / v_d)
+    return np.where(ts < t_pass, np.where(v_d > v, 1.0, transient), 0.0)
+
+
 def contact_patches(x_m, pressure_Pa, profiles: bool = False):
     """(widths m, mean pressures Pa) of the contiguous loaded stretches of one period of a
     periodic pressure field on an even grid ``x_m``; with ``profiles`` also each patch's pressure
@@ -527,7 +559,8 @@ def _samples(v: float, patches: PatchSet, resolved: bool):
 
 def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: str = "disc",
              start_film_m: float = math.inf, micro: "MicroScale | SelfAffineBand | None" = None,
-             band_modulus: float | None = None, drainage=None, shared: dict | None = None) -> dict:
+             band_modulus: float | None = None, drainage=None, shared: dict | None = None,
+             frame: str = "substrate") -> dict:
     """alpha at sliding speed v (m/s) on one patch set, with the per-patch diagnostics.
     ``modulus_of(f)`` gives E' (Pa) at frequency f (Hz); ``micro`` the finer scale inside the
     patches (docstring, point 5), None for one scale; ``band_modulus`` the band's E* at v when
@@ -537,12 +570,19 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
     band_modulus)``: each patch's drained share of its dry contact (point 9, ``labfric.models.squeeze_rough``),
     None for a texture that drains at once; its optional attribute ``sealed`` (same arguments) says
     which patches' texture percolates and keeps sealed pools (``sealed_share``, a diagnostic). ``shared``: a dict that keeps the liquid's independent part
-    (the samples, the micro contacts, E' per patch) per patch set and speed for the next liquid."""
+    (the samples, the micro contacts, E' per patch) per patch set and speed for the next liquid.
+    ``frame``: where the finer scale's crests are (point 10): ``substrate`` (the default: the
+    multi-indenter's micro wave and granite's band are the substrate's; each crest is fixed in the
+    substrate frame and the rubber streams over it, ``crest_dry_fraction``) or ``rubber`` (the crests
+    travel with the rubber through the macro patch, points 4 and 5c: a rough rubber on a smooth
+    substrate). One scale: the macro patch is the crest, and both frames are point 4."""
+    if frame not in FRAMES:
+        raise InputError(f"squeeze-out: frame must be one of {', '.join(FRAMES)}, got {frame!r}")
     w, p = patches.widths_m, patches.pressures_Pa
     out = {"alpha": 0.0, "h_r_m": np.full(w.shape, np.nan), "t_s_s": np.full(w.shape, np.inf),
            "v_d_m_s": np.zeros(w.shape), "t_c_s": w / v, "below_molecule": 0, "above_sound": 0,
            "held_by_surfactant": 0, "phi": np.ones(w.shape), "w_m": w, "dry_share_of_patch_area": 0.0,
-           "dry_share": 0.0, "drained_share": 1.0, "sealed_share": 0.0}
+           "dry_share": 0.0, "drained_share": 1.0, "sealed_share": 0.0, "t_pass_s": w / v}
     if w.size == 0:
         return out
     a = 0.5 * w
@@ -586,12 +626,18 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
     # strain): their film drains sideways (k = 4); a single-scale patch drains like the macro patch
     micro_geometry = "strip" if micro is not None else geometry
     t_thin = squeeze_time(h_r, p_local, liquid.viscosity_Pa_s, b, start, micro_geometry)
-    t_s = np.where(held, np.inf, t_bulk + t_thin)
+    crest = micro is not None and frame == "substrate"
+    # on a substrate crest the macro patch's bulk film is the macro inlet's (nm, far below the micro
+    # height): the rubber reaches each crest with the valley's film and squeezes it there alone (point 10)
+    t_s = np.where(held, np.inf, t_thin if crest else t_bulk + t_thin)
     if "E" not in geo:  # asked only where a film ruptures (as before: E' may warn outside its data)
         geo["E"] = np.asarray(modulus_of(v / (2.0 * w)), float)[j]  # per patch, then per sample
     E = geo["E"]
     v_d = dewetting_speed(liquid.spreading_N_m, h_r, liquid.viscosity_Pa_s, E)
-    if elapsed is None:
+    if crest:  # each crest fixed in the substrate frame: ruptured within one passage, held by its front
+        f = crest_dry_fraction(v, t_s, b, v_d)
+        out["t_pass_s"] = crest_passage_time(b, v)
+    elif elapsed is None:
         f = patch_dry_fraction(w / v, t_s, b / v_d)  # the dry share of each patch's real (micro) contacts
     else:  # the dry share where the rubber is now: ruptured t_s ago or not yet, its dry patch (r / b)^2
         f = np.where(elapsed > t_s, np.clip((elapsed - t_s) * v_d / b, 0.0, 1.0) ** 2, 0.0)
@@ -640,7 +686,7 @@ def speed_brackets(speeds, sets: list[PatchSet]) -> list[tuple[float, int, int]]
 
 def alpha_curve(speeds, patch_sets: list[PatchSet], liquid: Liquid, modulus_of, geometry: str = "disc",
                 start_film_m: float = math.inf, micro: "MicroScale | SelfAffineBand | None" = None,
-                drainage=None, shared: dict | None = None) -> dict:
+                drainage=None, shared: dict | None = None, frame: str = "substrate") -> dict:
     """alpha(v) at ``speeds`` from patch sets solved at several speeds (module docstring, point 5),
     with per-speed diagnostics and counts of out-of-range points. ``shared``: a dict kept across the
     liquids of one step (``evaluate``; the band's E* per speed)."""
@@ -657,9 +703,11 @@ def alpha_curve(speeds, patch_sets: list[PatchSet], liquid: Liquid, modulus_of, 
         weight = 0.0 if hi == lo else float(np.clip((lv - solved[lo]) / (solved[hi] - solved[lo]), 0.0, 1.0))
         # at a solved speed one neighbour has the whole weight: the other is not evaluated ((1 - w) a + w b
         # is then exactly the one evaluated)
-        a = evaluate(v, sets[lo], liquid, modulus_of, geometry, start_film_m, micro, E_band, drainage, shared) \
+        a = evaluate(v, sets[lo], liquid, modulus_of, geometry, start_film_m, micro, E_band, drainage, shared,
+                     frame) \
             if weight < 1.0 else None
-        b = evaluate(v, sets[hi], liquid, modulus_of, geometry, start_film_m, micro, E_band, drainage, shared) \
+        b = evaluate(v, sets[hi], liquid, modulus_of, geometry, start_film_m, micro, E_band, drainage, shared,
+                     frame) \
             if weight > 0.0 else a
         a = b if a is None else a
         near = a if weight < 0.5 else b
@@ -687,6 +735,9 @@ def alpha_curve(speeds, patch_sets: list[PatchSet], liquid: Liquid, modulus_of, 
                      "squeeze_time_max_s": float(near["t_s_s"][finite].max()) if finite.any() else None,
                      "contact_time_min_s": float(near["t_c_s"].min()) if near["t_c_s"].size else None,
                      "contact_time_max_s": float(near["t_c_s"].max()) if near["t_c_s"].size else None,
+                     # the film's passage over one crest (point 10; the patch's w / v without a substrate crest)
+                     "crest_time_min_s": float(np.min(near["t_pass_s"])) if np.size(near["t_pass_s"]) else None,
+                     "crest_time_max_s": float(np.max(near["t_pass_s"])) if np.size(near["t_pass_s"]) else None,
                      "dewetting_speed_max_m_s": float(near["v_d_m_s"].max()) if finite.any() else None,
                      "patches_below_molecule": near["below_molecule"],
                      "patches_above_sound_speed": near["above_sound"],

@@ -151,14 +151,14 @@ def test_two_scales_drain_the_bulk_then_break_the_film_and_keep_the_valleys_wet(
     water = _liquid(-41.88e-3)
     # t_c -> inf: every micro contact (0.5 of the patch at half the full-contact pressure) is dry: alpha
     # = 1 of the real contact, the patch's dry area is half of it
-    long = so.evaluate(1e-12, patches, water, E, micro=micro)
+    long = so.evaluate(1e-12, patches, water, E, micro=micro, frame="rubber")
     assert long["phi"][0] == pytest.approx(0.5, rel=1e-6)
     assert long["alpha"] == pytest.approx(1.0, rel=1e-6)
     assert long["dry_share_of_patch_area"] == pytest.approx(0.5, rel=1e-6)
-    assert so.evaluate(1e3, patches, water, E, micro=micro)["alpha"] == 0.0
+    assert so.evaluate(1e3, patches, water, E, micro=micro, frame="rubber")["alpha"] == 0.0
     # the rupture time: the bulk film down to 2 A_m over the patch, then the micro contact (half-width
     # 5 um, pressure p / 0.5; a strip along the wave's crest, k = 4) down to h_r at that pressure
-    r = so.evaluate(1e-2, patches, water, E, micro=micro)
+    r = so.evaluate(1e-2, patches, water, E, micro=micro, frame="rubber")
     p = patches.pressures_Pa[0]
     h_r = (2 * 41.88e-3 * 3.1e-10 ** 2 / (2 * p)) ** (1 / 3)
     t1 = 1.5 * ETA * 100e-6 ** 2 / (2 * p) / (8e-6) ** 2
@@ -219,7 +219,7 @@ def test_alpha_is_the_dry_share_of_the_real_contact_that_the_dry_adhesion_measur
     # two patches: a small one at 0.8 p* (phi = 2/pi asin(sqrt 0.8) = 0.705), a wide one at 0.1 p*
     patches = so.PatchSet(1e-3, np.array([50e-6, 400e-6]), np.array([0.8 * p_star, 0.1 * p_star]))
     water = _liquid(-41.88e-3)
-    r = so.evaluate(3e-3, patches, water, E, micro=micro)
+    r = so.evaluate(3e-3, patches, water, E, micro=micro, frame="rubber")
     phi = 2 / math.pi * np.arcsin(np.sqrt([0.8, 0.1]))  # Westergaard, by hand
     assert r["phi"] == pytest.approx(phi, rel=1e-12)
     f = so.patch_dry_fraction(patches.widths_m / 3e-3, r["t_s_s"], 0.5 * phi * 20e-6 / r["v_d_m_s"])
@@ -245,11 +245,11 @@ def test_micro_contacts_resolved_along_a_uniform_patch_are_the_residence_average
     flat = so.PatchSet(1e-3, np.array([200e-6]), np.array([p]))
     resolved = so.PatchSet(1e-3, np.array([200e-6]), np.array([p]), [np.full(4000, p)])
     for v in (1e-4, 0.05, 0.12):  # all dry, partly dry, nearly wet
-        mean = so.evaluate(v, flat, water, E, micro=micro)
+        mean = so.evaluate(v, flat, water, E, micro=micro, frame="rubber")
         t_s = float(mean["t_s_s"][0])
         closed = float(so.patch_dry_fraction(200e-6 / v, t_s, 0.5 * float(mean["phi"][0]) * 20e-6 / mean["v_d_m_s"][0]))
         assert mean["alpha"] == pytest.approx(closed, rel=1e-12)
-        assert so.evaluate(v, resolved, water, E, micro=micro)["alpha"] == pytest.approx(closed, abs=1e-3)
+        assert so.evaluate(v, resolved, water, E, micro=micro, frame="rubber")["alpha"] == pytest.approx(closed, abs=1e-3)
 
 
 def test_micro_contacts_resolved_along_a_patch_take_the_local_pressure_and_the_elapsed_time():
@@ -264,7 +264,7 @@ def test_micro_contacts_resolved_along_a_patch_take_the_local_pressure_and_the_e
     prof = np.r_[np.full(n // 2, 0.1 * p_star), np.full(n // 2, 0.6 * p_star)]
     patches = so.PatchSet(1e-3, np.array([w]), np.array([prof.mean()]), [prof])
     water = _liquid(-41.88e-3)
-    r = so.evaluate(v, patches, water, E, micro=so.MicroScale(lam, A))
+    r = so.evaluate(v, patches, water, E, micro=so.MicroScale(lam, A), frame="rubber")
     S, a_m = 41.88e-3, 3.1e-10
     t1 = 1.5 * ETA * (w / 2) ** 2 / (2 * prof.mean()) / (2 * A) ** 2
     elapsed = (np.arange(n) + 0.5) * w / n / v

@@ -255,16 +255,16 @@ def test_squeeze_out_resolves_the_micro_contacts_along_the_hysteresis_field():
     hys = Result(data={"speeds_m_s": [0.07]}, tables={"contact_pressure": pd.DataFrame({"x_m": x, "pressure_Pa_v=0.07": p})},
                  info={"step": "hysteresis"})
     r = run(results={"spreading": spreading, "hysteresis": hys}, storage_modulus=E, speeds=[0.07], points_per_decade=0,
-            micro_scale="sine:wavelength=20e-6,amplitude=4e-6", liquid="water")
+            micro_scale="sine:wavelength=20e-6,amplitude=4e-6", liquid="water", micro_frame="rubber")
     water = so.Liquid("water", r.data["points"][0]["viscosity_Pa_s"], r.data["points"][0]["molecule_m"], 1482.0, -41.88e-3)
     modulus = lambda f: np.full(np.shape(f), E)  # noqa: E731
     prof = p[p > 0]
     resolved = so.PatchSet(0.07, np.array([400e-6]), np.array([prof.mean()]), [prof])
     mean = so.PatchSet(0.07, np.array([400e-6]), np.array([prof.mean()]))
     micro = so.MicroScale(20e-6, 4e-6)
-    want = so.evaluate(0.07, resolved, water, modulus, micro=micro)["alpha"]
+    want = so.evaluate(0.07, resolved, water, modulus, micro=micro, frame="rubber")["alpha"]
     assert r.data["alpha_predicted"]["water"][0] == pytest.approx(want, rel=1e-9)
-    assert abs(want - so.evaluate(0.07, mean, water, modulus, micro=micro)["alpha"]) > 5e-3  # not the mean
+    assert abs(want - so.evaluate(0.07, mean, water, modulus, micro=micro, frame="rubber")["alpha"]) > 5e-3  # not the mean
 
 
 def test_squeeze_out_alpha_takes_the_work_ratio_of_the_spreading_result():
