@@ -382,7 +382,12 @@ def crest_film_thickness(h_in, pressure, viscosity, half_width, v):
     """Film (m) leaving a rigid flat crest of half-width b fixed in the substrate frame under the
     rubber sliding at v (point 10): the strip squeeze film of point 1 over the passage time
     ``crest_passage_time``; from a flooded valley (h_in -> inf) sqrt(eta v L / (4 p)), L = 2 b."""
-    return squeeze_film_thickness(h_in, crest_passage_time(half_width, v), pressure, viscosity, half_width, "strip")
+    h_in = np.asarray(h_in, float)
+    inv_in = np.where(np.isfinite(h_in), 1.0 / np.where(np.isfinite(h_in), h_in, 1.0) ** 2, 0.0)
+    k = GEOMETRY_FACTOR["strip"]
+    squeeze = 2.0 * np.asarray(pressure, float) * crest_passage_time(half_width, v) / (
+        k * viscosity * np.asarray(half_width, float) ** 2)
+    return 1.0 / np.sqrt(inv_in + squeeze)  # h^-2 = h_in^-2 + 2 p t / (k eta b^2), point 1
 
 
 def crest_dry_fraction(v, rupture_time, half_width, v_d):

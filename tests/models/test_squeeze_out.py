@@ -314,3 +314,87 @@ def test_work_of_separation_under_the_liquid_scales_the_dry_share():
     curve = so.alpha_curve([1e-3], [PATCHES], so.Liquid("t", ETA, 3.1e-10, 1482.0, -41.88e-3, work_ratio=ratio), E)
     row = curve["points"][0]
     assert row["work_ratio"] == ratio and row["alpha_predicted"] == pytest.approx(ratio * row["dry_share"], rel=1e-15)
+
+
+# --- crests fixed in the substrate frame (docstring point 10) ---------------------------------------
+
+
+def _slider_load(h_out: float, K: float, L: float, v: float, eta: float, n: int = 801) -> float:
+    """Load per width of Reynolds' plane slider (rigid crest inclined from h_out K at the inlet to
+    h_out at the outlet, the other surface sliding at v), by a finite-difference solve of the steady
+    Reynolds equation d/dx (h^3 p') = 6 eta v h' with p = 0 at both ends: an independent check of the
+    crest's film, not the module's formula."""
+    from scipy.linalg import solve_banded
+
+    x = np.linspace(0.0, L, n)
+    h = h_out * (K - (K - 1.0) * x / L)
+    dx = x[1] - x[0]
+    hm = (0.5 * (h[1:] + h[:-1])) ** 3  # h^3 at the cell faces
+    bands = np.zeros((3, n - 2))
+    bands[1] = -(hm[:-1] + hm[1:])
+    bands[0, 1:] = hm[1:-1]
+    bands[2, :-1] = hm[1:-1]
+    p = np.r_[0.0, solve_banded((1, 1), bands, 6.0 * eta * v * (h[2:] - h[:-2]) / 2.0 * dx), 0.0]
+    return float(np.sum(0.5 * (p[1:] + p[:-1])) * dx)
+
+
+def test_crest_film_scales_as_the_steady_reynolds_slider_and_lies_within_its_prefactor():
+    # truth: the steady Reynolds equation of a rigid plane crest (the slider bearing) solved numerically:
+    # at the mean pressure p its outlet film is C sqrt(eta v L / p), C = 0.40 at the best inclination
+    # (K = h_in / h_out ~ 2.2, the closed form's optimum); the crest's passage film sqrt(eta v L / (4 p))
+    # (C = 0.5) has the same law in eta, v, L and p and is 1.25 times that best rigid slider film
+    L, v, eta = 6e-6, 1e-3, 1e-3
+    K = np.linspace(1.5, 3.5, 21)
+    load = np.array([_slider_load(1e-9, k, L, v, eta) for k in K])  # h_out = 1 nm
+    best = float(load.max())  # the highest load a 1 nm outlet carries (the optimum inclination)
+    assert 2.0 < K[int(load.argmax())] < 2.4
+    p = best / L  # the crest's mean pressure
+    C_slider = 1e-9 / math.sqrt(eta * v * L / p)
+    assert C_slider == pytest.approx(0.400, abs=0.005)
+    for scale in (1.0, 10.0, 100.0):  # the same law at other speeds, lengths and pressures
+        h = so.crest_film_thickness(math.inf, p * scale, eta, 0.5 * L * scale, v * scale)
+        assert h / math.sqrt(eta * v * scale * L * scale / (p * scale)) == pytest.approx(0.5, rel=1e-9)
+    assert so.crest_film_thickness(math.inf, p, eta, 0.5 * L, v) / 1e-9 == pytest.approx(0.5 / C_slider, rel=0.02)
+    # passage time: the film crosses 2 b at the liquid's mean speed v / 2
+    assert so.crest_passage_time(3e-6, 0.01) == pytest.approx(6e-6 / (0.01 / 2), rel=1e-12)
+
+
+def test_crest_dry_share_limits_and_the_dewetting_front_against_the_incoming_rubber():
+    b, v = 2e-6, 1e-3
+    t_pass = 4 * b / v
+    # ruptured within the passage and the front faster than the rubber: the crest stays dry
+    assert so.crest_dry_fraction(v, 0.5 * t_pass, b, 10 * v) == 1.0
+    # not ruptured within the passage: wet, whatever v_d
+    assert so.crest_dry_fraction(v, 1.01 * t_pass, b, 1e6) == 0.0
+    # v_d < v: no dry spot persists; only each passage's transient dry patch counts, below the share of
+    # the crest past the rupture point (1 - t_s / t_pass) and, for a slow front, the residence mean of
+    # a rim grown at v_d (growth time b / v_d > the time left: u^3 / (3 t_g^2 t_c))
+    u, t_g = 0.5 * t_pass, b / (0.01 * v)
+    slow = so.crest_dry_fraction(v, 0.5 * t_pass, b, 0.01 * v)
+    assert slow < 0.5
+    assert slow == pytest.approx(u ** 3 / (3 * t_g ** 2 * t_pass), rel=1e-9)
+
+
+def test_crests_on_the_substrate_rupture_below_the_closed_form_speed_and_dry_the_drained_share():
+    # truth by hand: a uniform patch on the 20 um / 4 um sine at p* / 2: micro contacts of half-width
+    # b = 5 um at 2 p; the film leaving a crest is sqrt(eta v 2 b / (4 p_loc)) (from a flooded valley), so
+    # it reaches h_r = (2 |S| a_m^2 / p_loc)^(1/3) within the passage below v_c = 2 p_loc h_r^2 / (eta b)
+    # (the valley's 8 um start film moves it by 1e-6); there every crest is dry (v_d ~ 100 m/s >> v)
+    # and alpha is the drained share (t_c -> inf: the drained fraction), above it none
+    E = lambda f: np.full(np.shape(f), 7.5e6)  # noqa: E731  E* = 10 MPa
+    micro = so.MicroScale(20e-6, 4e-6)
+    p = 0.5 * math.pi * 10e6 * 4e-6 / 20e-6
+    patches = so.PatchSet(1e-3, np.array([200e-6]), np.array([p]))
+    water = _liquid(-41.88e-3)
+    p_loc, b = 2 * p, 5e-6
+    h_r = (2 * 41.88e-3 * 3.1e-10 ** 2 / p_loc) ** (1 / 3)
+    v_c = 2 * p_loc * h_r ** 2 / (ETA * b)
+    assert so.evaluate(0.97 * v_c, patches, water, E, micro=micro)["alpha"] == 1.0
+    assert so.evaluate(1.03 * v_c, patches, water, E, micro=micro)["alpha"] == 0.0
+    drained = lambda v, patches, E_band: np.full(patches.widths_m.size, 0.7)  # noqa: E731
+    assert so.evaluate(1e-9, patches, water, E, micro=micro, drainage=drained)["alpha"] == pytest.approx(0.7)
+    # the moving frame (crests travelling with the rubber over the whole patch) breaks the film to
+    # ~200 / 5 = 40 times faster speeds: the patch's 200 um instead of a crest's 5 um
+    assert so.evaluate(3 * v_c, patches, water, E, micro=micro, frame="rubber")["alpha"] > 0.5
+    with pytest.raises(InputError, match="frame"):
+        so.evaluate(v_c, patches, water, E, micro=micro, frame="lab")
