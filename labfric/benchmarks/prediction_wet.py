@@ -9,7 +9,9 @@ done-when figures: water RMS relative error of the predicted friction < 15 % per
 alpha(0.1 m/s) < alpha(0.1 mm/s) / 2 on the multi-indenter, a flatter fall on granite (its ratio
 alpha(0.1 m/s) / alpha(0.1 mm/s) above the multi-indenter's) that still falls (alpha(0.1 m/s) <
 alpha(0.1 mm/s), the thesis' "flatter trend"), water + soap within 10 %. A note per substrate gives
-the texture's drained share and the real contact in sealed patches at the ends of the speed range.
+the texture's drained share and the real contact in sealed patches at the ends of the speed range, and
+alpha there with the micro crests fixed in the substrate frame (the default) and travelling with the
+rubber (``micro_frame = rubber``; squeeze_out point 10).
 """
 
 from __future__ import annotations
@@ -68,6 +70,22 @@ def _held_modulus_note(result_hys, result_dew, step_params: dict | None, rows: l
             + "; ".join(parts))
 
 
+def _frame_note(name: str, result_hys, result_dew, step_params: dict | None, water) -> str:
+    """alpha at the ends of the speed range with the finer scale's crests fixed in the substrate frame
+    (the default) and travelling with the rubber (``micro_frame = rubber``, the model before dewetting
+    v13): what the frame of the micro contacts does (issue 18 question 1; squeeze_out point 10)."""
+    from labfric.analysis import Inputs
+    from labfric.plugins.dewetting import ANALYSIS
+
+    params = ANALYSIS.resolve_parameters({**(step_params or {}), "speeds": [1e-4, 1e-1], "liquid": "water",
+                                          "points_per_decade": 0, "micro_frame": "rubber"})
+    moving = ANALYSIS.function(Inputs(results={"hysteresis": result_hys, **result_dew}), params)
+    a = moving.data["alpha_predicted"]["water"]
+    return (f"{name}, water: alpha at 0.1 mm/s -> 0.1 m/s {water[0]:.3f} -> {water[-1]:.3f} with the micro crests "
+            f"fixed in the substrate frame (default), {a[0]:.3f} -> {a[-1]:.3f} with them travelling with the "
+            "rubber through the macro patch (micro_frame = rubber)")
+
+
 def run(quick: bool = False) -> list[Table]:
     from labfric.registry import build_registry
     from labfric.runner import run_scene
@@ -119,6 +137,7 @@ def run(quick: bool = False) -> list[Table]:
             water = np.asarray(dew.data["alpha_predicted"]["water"], float)
             falls[name] = (float(water[0]), float(water[-1]))
             rows = [r for r in dew.data["points"] if r["liquid"] == "water"]
+            table.notes.append(_frame_note(name, res[hys_step], extras, step_params, water))
             if name == "granite":
                 table.notes.append(_held_modulus_note(res[hys_step], extras, step_params, rows))
             # what the texture's drainage does at the ends (issue 18, point 2: granite's rise with speed)
