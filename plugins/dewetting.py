@@ -478,9 +478,9 @@ def _squeeze_out(inputs: Inputs, params: dict, speeds, warnings: list) -> Result
         warnings.append(f"{len(outside)} speeds ({', '.join(f'{x:.3g}' for x in outside)} m/s) outside the hysteresis "
                         f"step's solved speeds ({sets[0].speed_m_s:.3g}-{sets[-1].speed_m_s:.3g} m/s): the contact "
                         "patches of the nearest solved speed are used (contact times outside the computed range)")
-    model_name = squeeze_out.MODEL_NAME + ("" if params["drainage"] == "none" or micro is None else
-                                           "; x the texture's drained share within the block's passage "
-                                           "(Lorenz & Persson squeeze-out through the roughness)")
+    model_name = squeeze_out.MODEL_NAME + ("" if micro is None else "; " + squeeze_out.FRAME_NAME[params["micro_frame"]]) \
+        + ("" if params["drainage"] == "none" or micro is None else
+           "; x the texture's drained share within the block's passage (Lorenz & Persson squeeze-out through the roughness)")
     data = {"model": "squeeze_out", "model_name": model_name, "model_source": squeeze_out.MODEL_SOURCE,
             "speeds_m_s": [float(x) for x in v], "alpha_predicted": alpha, "work_of_separation": work,
             "dewetting_speed_m_s": vd_max,

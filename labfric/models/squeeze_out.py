@@ -107,7 +107,10 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    fall as E' stiffens is the dry run's contact as much as the wet run's.
 
 5c. Micro contacts along the patch (with the patches' pressure profiles, ``PatchSet.profiles``;
-   the dewetting step passes the hysteresis solution's field). The macro patch's pressure is not
+   the dewetting step passes the hysteresis solution's field). Points 5 (its t_1 + t_2 against the
+   patch's t_c) and 5c are the frame in which the micro crests travel with the rubber through the
+   macro patch (``frame = rubber``: a rough rubber on a smooth substrate); the substrate's own
+   texture is point 10's (the default). The macro patch's pressure is not
    uniform: Hertz-like (skewed by the rubber's loss), highest inside, zero at the edges, and the
    micro contacts follow it
    (Reynolds' squeeze film is local: each micro contact drains under its own load, a distribution
@@ -146,7 +149,8 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    nearest solved speed's patches are used and the step warns.
 
 7. What the model does not reach (measured on the demo, ``labfric run sample_data/scene.toml --only
-   prediction_mi prediction_granite --no-report``, dewetting v9 with point 9's drainage). Every film
+   prediction_mi prediction_granite --no-report``, dewetting v9-v12 with point 9's drainage, i.e.
+   the micro crests travelling with the rubber, ``frame = rubber``; point 10 has the default's). Every film
    that ruptures does so within milliseconds: on the multi-indenter t_s = 0.5-5.3 ms over the patch
    (point 5c; 0.1 mm/s) .. 5 us-1.9 ms (0.1 m/s) against t_c = 2.3 s .. 1.8 ms, on granite
    t_s <= 14 us against t_c >= 0.12 ms, and v_d ~ 200 m/s crosses a micro contact in nanoseconds.
@@ -263,6 +267,81 @@ Physics, per contact patch j of the hysteresis solution (width w_j = 2 a_j, mean
    patch, speed and liquid of a step in one lookup per liquid, within 1.3e-4 of the direct
    integration on the demo).
 
+10. The frame of the micro contacts (issue 18, question 1; ``frame = substrate``, the default, and
+   ``crest_dry_fraction``). The multi-indenter's 20 um micro wave and granite's band are the
+   SUBSTRATE's: in steady sliding the macro patch and the micro crests inside it are fixed in the
+   substrate frame and the rubber streams through them. Points 5 and 5c let each micro contact
+   travel with the rubber, squeezing one film for the whole macro patch (w_j / v); in the substrate
+   frame a rubber element crosses a crest of length 2 b, then a valley, then the next crest:
+   - The film arriving. Point 9's drainage lowers the texture's liquid pressure, not its volume: the
+     valleys stay full at the contact's mean gap (Westergaard A (1 - x + x ln x), micrometres; a
+     band's Persson separation), at every position along the patch. So the rubber reaches every
+     crest with micrometres of liquid (h_in = 2 A_m, 2 sqrt(2) z_rms: its h_in^-2 moves the rupture
+     speed by (h_r / h_in)^2 ~ 1e-7), and the macro patch's bulk film is the macro inlet's
+     hydrodynamic film (Hamrock-Dowson 0.05-3.6 nm on the demo, far below 2 A_m): point 5's t_1 is
+     no part of it, and the position along the patch enters only through the local pressure.
+   - The passage. Between the resting crest and the rubber sliding at v the liquid moves at their
+     mean v / 2 (Couette): it crosses the crest in t_pass = 4 b / v, squeezed at the crest's local
+     pressure p_i / phi_i (point 1, strip) to h = sqrt(eta v L / (4 p)), L = 2 b. Reynolds' steady
+     solution for a rigid plane crest (the slider bearing, tested by a finite-difference solve) gives
+     the same law, 0.40 sqrt(eta v L / p) at its best inclination: the passage film is 1.25 times
+     it. The film reaches h_r within one passage below v_c = 2 p h_r^2 / (eta b).
+   - The dry spot. Fixed on its crest, it persists while its dewetting front holds against the
+     incoming rubber, v_d > v: then the crest stays dry (f = 1); for v_d <= v only each passage's
+     transient dry patch counts (point 4's mean over 0..t_pass). Here v_d >= 55 m/s at h_r: every
+     crest that ruptures stays dry, every other stays wet, alpha = (W_wet / W_dry) x the drained real
+     contact of the crests with v < v_c (point 9's f_drain unchanged: the texture stays under the block
+     for L_block / v).
+   On the demo (pressure samples of each patch, 5/50/95 % of v_c): multi-indenter b = 4.2 um, v_c =
+   3.4/3.5/4.9 mm/s at the 0.1 mm/s patch set, b = 2.8 um, 6.2/6.5/9.8 mm/s at the 0.1 m/s set; granite
+   b = 0.07-0.02 um, v_c = 0.09/0.18/1.1 m/s .. 0.52/1.2/7.3 m/s. alpha at 0.1, 0.32, 1, 3.2, 10, 32,
+   100 mm/s: multi-indenter 0.479, 0.479, 0.478, 0.478, 0, 0, 0 (the moving frame: 0.479, 0.479,
+   0.476, 0.467, 0.416, 0.256, 0.069); granite unchanged, 0.389 .. 0.478 (every crest ruptures within
+   its passage up to 0.1 m/s: its dry share is its drained share in both frames). Water RMS relative
+   error of the friction 57.1 % / 57.9 % (moving frame 38.7 % / 57.9 %); water + soap 0.95 % / 0.87 %,
+   soap 5.4 % / 5.5 % (S >= 0 or a held film: no crest ruptures in either frame).
+   Which is right: (b), the fixed crest, for the substrate's texture; (a) is right only for a
+   texture that moves with the rubber (its own roughness on a smooth substrate: ``frame = rubber``).
+   The moving frame's gradual fall on the multi-indenter came from squeezing a micro contact for the
+   patch's w / v (plus the bulk's t_1), 14-16 times its crest's 4 b / v: a kinematic error, not physics
+   to keep. The fixed
+   crest gives a switch, not the truth's fall over three decades: one sine has one crest size and
+   nearly one pressure, so v_c spreads by a factor 1.4 only; a factor 2 in the film's prefactor
+   moves v_c by 4 and leaves a switch; a spread of crest sizes (a real pin's texture, not described)
+   would spread it. And the wet state above v_c is metastable: with v_d >> v a dry spot, once
+   nucleated, dries its crest at any lab speed; a film above h_r that nucleates holes anyway
+   (heterogeneous nucleation, not modelled) gives alpha = (W_wet / W_dry) x drained share at every
+   speed (multi-indenter 0.479 -> 0.470, water RMS 100 %). Nucleation only at h_r (point 2) is the
+   default. gamma_F (point 8) covers the whole level gap: the multi-indenter's 0.351 at 0.1 mm/s is
+   W_wet / W_dry with W_dry = 119 mN/m, gamma_F = 94.7 mN/m, inside the rotation's admissible range
+   (ratio 0.15-1.1). Water RMS (multi-indenter / granite) against gamma_F: the scene's root 62.9
+   (ratio 0.479) 57.1 / 57.9 % (moving frame 38.7 / 57.9); the other root 10.3 (1.20) 179 / 260 %
+   (210 / 260); the admissible ends 13.5 (1.10) 160 / 232 % (187 / 232) and 254.6 (0.15) 60.5 / 45.6 %
+   (45.9 / 45.6); 94.7 (0.351) 48.7 / 26.8 % (13.4 / 26.8): no gamma_F brings the fixed crest's switch
+   within 15 %, the moving frame meets it on the multi-indenter only with a gamma_F chosen from the wet
+   run, which is not allowed.
+
+11. Granite's rise (issue 18, question 2). Persson, Tartaglino, Albohr & Tosatti (Phys. Rev. B 71
+   (2005) 035428; Nature Mater. 3 (2004) 882) find wet friction 20-30 % below dry at low speed from
+   water sealed in the substrate's pools, which "smoothens the substrate": a loss of the hysteresis
+   contribution of the roughness inside the pools. Point 9 takes the same percolation (Persson et al.
+   2012: the real contact at the finest scale percolates at A/A0 = 0.42) but applies it to the dry
+   share of the adhesion, and at a magnitude the finest scale sets: the real contact in sealing
+   patches at 0.1 mm/s is 0.14, 0.25, 0.53 with the band cut at 0.25, 0.5 (default), 1 um, the drained
+   share 0.87, 0.81, 0.74, granite's alpha at 0.1 mm/s 0.415, 0.389, 0.356 (water RMS 61.9, 57.9,
+   51.0 %; micro_cutoff). No measurement fixes the cut-off, and a surface rough below it touches less
+   at the finest scale and seals less. Its speed dependence runs the wrong way for the truth: sealed at
+   low speed (the band's E* 12.5 MPa), open at 0.1 m/s (86 MPa). The thesis' sentence ("the micro
+   texture favours through its sharpness the breakdown of the water at low speed due to higher local
+   pressure"; "the macro texture is responsible of the water evacuation ... especially at higher
+   speeds") asks for two things: the micro contacts' local pressure and size decide the breakdown,
+   and it is speed-limited (easy at low speed); the macro texture's evacuation takes over at high
+   speed. Point 10 gives the first its meaning (v_c ~ p^(1/3) / b: granite's crests, 50-150 times
+   smaller than the multi-indenter's, break the film up to 0.1-1 m/s, the multi-indenter's up to
+   5 mm/s: granite flatter), but on these inputs granite's breakdown is not speed-limited within
+   0.1 mm/s-0.1 m/s, and the macro texture's drainage completes at every speed (drained share of the
+   open patches -> 1): neither makes granite's alpha fall, and the sealing makes it rise.
+
 Assumptions: isothermal, Newtonian, no cavitation or slip; the contact patch is flat and rigid
 during drainage (no elastohydrodynamic dimple); the rubber's deformation (patch sizes and
 pressures) is that of the dry hysteresis solution; the pressure is the patch mean for the bulk
@@ -286,6 +365,11 @@ GEOMETRY_FACTOR = {"disc": 1.5, "strip": 4.0}
 MODEL_NAME = ("squeeze-out + rupture + dewetting per contact patch of the hysteresis solution: "
               "t_s = k eta a^2 / (2 p h_r^2), h_r = (2|S| a_m^2/p)^(1/3), v_d = S^2/(h_r eta E'), t_c = w/v; "
               "alpha = (W_wet / W_dry) x dry share, W_wet = -S")
+#: what the dewetting step adds to MODEL_NAME per frame of the finer scale's crests (point 10)
+FRAME_NAME = {"substrate": "micro crests fixed in the substrate frame: the film crosses a crest in t_pass = 4 b / v, "
+                           "dry if t_s < t_pass and v_d > v",
+              "rubber": "micro crests travelling with the rubber through the macro patch: t_s = t_1 + t_2 "
+                        "against the time since the patch's leading edge"}
 MODEL_SOURCE = ("Reynolds squeeze film (rigid disc); Westergaard / Persson (J. Chem. Phys. 115 (2001) 3840) micro "
                 "contacts; de Gennes, Rev. Mod. Phys. 57 (1985) 827 (disjoining "
                 "pressure); Brochard-Wyart & de Gennes, J. Phys.: Condens. Matter 6 (1994) A9 (dewetting under "

@@ -393,8 +393,8 @@ def test_crests_on_the_substrate_rupture_below_the_closed_form_speed_and_dry_the
     assert so.evaluate(1.03 * v_c, patches, water, E, micro=micro)["alpha"] == 0.0
     drained = lambda v, patches, E_band: np.full(patches.widths_m.size, 0.7)  # noqa: E731
     assert so.evaluate(1e-9, patches, water, E, micro=micro, drainage=drained)["alpha"] == pytest.approx(0.7)
-    # the moving frame (crests travelling with the rubber over the whole patch) breaks the film to
-    # ~200 / 5 = 40 times faster speeds: the patch's 200 um instead of a crest's 5 um
+    # the moving frame (crests travelling with the rubber over the whole patch) breaks the film at
+    # faster speeds: it squeezes for the patch's 200 um / v (less the bulk's t_1), not a crest's 4 b / v
     assert so.evaluate(3 * v_c, patches, water, E, micro=micro, frame="rubber")["alpha"] > 0.5
     with pytest.raises(InputError, match="frame"):
         so.evaluate(v_c, patches, water, E, micro=micro, frame="lab")

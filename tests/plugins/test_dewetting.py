@@ -356,3 +356,30 @@ def test_squeeze_out_rough_drainage_says_the_sealed_share_of_the_real_contact():
     assert run(**common).data["points"][0]["sealed_share"] == 0.0
     assert run(results=common["results"] | {"hysteresis": _hysteresis_with_one_patch()}, storage_modulus=8e6,
                points_per_decade=0).data["points"][0]["band_modulus_Pa"] is None
+
+
+def test_squeeze_out_micro_crests_are_fixed_on_the_substrate_by_default():
+    # truth by hand (squeeze_out point 10): one patch at p* / 2 on the 20 um / 4 um wave has crests of
+    # half-width b = 5 um at p* whose passage film sqrt(eta v 2 b / (4 p*)) reaches the rupture film
+    # h_r = (2 |S| a_m^2 / p*)^(1/3) below v_c = 2 p* h_r^2 / (eta b): dry below (v_d >> v), wet above;
+    # the moving frame (micro_frame = rubber) still dries part of the patch above v_c
+    spreading = Result(data={"systems": [{"liquid": "water", "spreading_coefficient_mN_m": -41.88}]})
+    E = 7.5e6
+    p_star = math.pi * E / 0.75 * 4e-6 / 20e-6
+    probe = run(results={"spreading": spreading, "hysteresis": _hysteresis_with_one_patch(200e-6, 0.5 * p_star)},
+                storage_modulus=E, speeds=[1e-3], points_per_decade=0, micro_scale="sine:wavelength=20e-6,amplitude=4e-6")
+    eta, a_m = probe.data["points"][0]["viscosity_Pa_s"], probe.data["points"][0]["molecule_m"]
+    h_r = (2 * 41.88e-3 * a_m ** 2 / p_star) ** (1 / 3)
+    v_c = 2 * p_star * h_r ** 2 / (eta * 5e-6)
+    speeds = (0.8 * v_c, 1.25 * v_c)
+    common = dict(results={"spreading": spreading,
+                           "hysteresis": _hysteresis_with_one_patch(200e-6, 0.5 * p_star, speeds=speeds)},
+                  storage_modulus=E, speeds=list(speeds), points_per_decade=0,
+                  micro_scale="sine:wavelength=20e-6,amplitude=4e-6")
+    fixed = run(**common)
+    assert fixed.data["alpha_predicted"]["water"] == pytest.approx([1.0, 0.0], abs=1e-9)
+    assert "substrate frame" in fixed.data["model_name"]
+    assert fixed.data["points"][0]["crest_time_max_s"] == pytest.approx(4 * 5e-6 / speeds[0], rel=1e-9)
+    moving = run(micro_frame="rubber", **common)
+    assert moving.data["alpha_predicted"]["water"][1] > 0.1
+    assert "travelling with the rubber" in moving.data["model_name"]
