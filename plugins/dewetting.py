@@ -11,7 +11,12 @@ time w/v: of the micro contacts inside the patches where a finer scale is known 
 those same micro contacts, so alpha = mu_adh,wet / mu_adh,dry, Eq. 114, is their dry share; the
 squeeze_out docstring, point 6), times the work of separation under the liquid over the dry one,
 W_wet / W_dry = -S / (gamma_R + gamma_F - gamma_RF) from the ``spreading`` result (point 8; 1 with a
-warning when the spreading step could not give W_dry). With ``drainage = rough`` (and the block's
+warning when the spreading step could not give W_dry). A finer scale's crests are the substrate's
+(``micro_frame = substrate``, the default; squeeze_out point 10): fixed while the rubber streams
+over them, each squeezes the film from the valley's full gap only while the film crosses it (4 b / v)
+and is dry when that reaches its rupture film and the dewetting front outruns the rubber (v_d > v);
+``micro_frame = rubber`` lets them travel with the rubber through the macro patch (points 5 and 5c:
+a texture on the rubber; the model before version 13). With ``drainage = rough`` (and the block's
 ``block_length`` and ``block_width``) only the share of the dry contact that the substrate's texture
 has drained while under the block can dry (``labfric.models.squeeze_rough``, Lorenz & Persson's
 squeeze-out through the roughness; squeeze_out point 9): the micro wave's grooves drain along their
