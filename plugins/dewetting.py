@@ -575,6 +575,9 @@ def plot(result: Result) -> dict:
         first = t[t["liquid"] == t["liquid"].iloc[0]]
         ax2.loglog(first["speed_m_s"], first["contact_time_max_s"], "--", color="0.4", label="t_c = w/v, widest patch")
         ax2.loglog(first["speed_m_s"], first["contact_time_min_s"], ":", color="0.4", label="t_c, narrowest patch")
+        if "crest_time_max_s" in first and not np.allclose(first["crest_time_max_s"], first["contact_time_max_s"]):
+            # crests fixed on the substrate: the film is squeezed only while it crosses one (point 10)
+            ax2.loglog(first["speed_m_s"], first["crest_time_max_s"], "-.", color="0.6", label="t_pass = 4 b/v, widest crest")
         ax.set_xscale("log")
         ax.set_ylim(-0.02, 1.02)
         ax.set_xlabel("sliding speed v (m/s)")
@@ -606,7 +609,8 @@ def report(result: Result) -> ReportSection:
         cols = ["liquid", "speed_m_s", "alpha_predicted", "patches", "micro_contact_share", "drained_share", "sealed_share",
                 "dry_share_of_patch_area",
                 "h_rupture_min_m", "squeeze_time_min_s",
-                "squeeze_time_max_s", "contact_time_min_s", "contact_time_max_s", "dewetting_speed_max_m_s",
+                "squeeze_time_max_s", "contact_time_min_s", "contact_time_max_s", "crest_time_min_s",
+                "crest_time_max_s", "dewetting_speed_max_m_s",
                 "patches_below_molecule", "patches_above_sound_speed", "patches_held_by_surfactant",
                 "within_solved_speeds"]
         return ReportSection(title="Squeeze-out and dewetting: predicted α", html=html,
