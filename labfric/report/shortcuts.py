@@ -29,6 +29,8 @@ from contextlib import contextmanager
 
 import numpy as np
 
+from labfric.report.shortcuts_svg import svg_writing_shortcuts
+
 
 #: matplotlib releases whose internals the shortcuts were written and tested against; under any other
 #: the report draws with matplotlib alone (slower, the same picture) rather than risk a wrong one
@@ -52,7 +54,8 @@ def drawing_shortcuts():
         return
     with _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
             _marker_copies_shallow(), _ticks_drawn_together(), _legend_placed_once_per_pass(), \
-            _font_entries_shared(), _box_unions_at_once():
+            _font_entries_shared(), _box_unions_at_once(), \
+            svg_writing_shortcuts():
         yield
 
 

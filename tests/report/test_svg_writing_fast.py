@@ -65,3 +65,95 @@ def test_other_path_data_takes_the_two_passes(d):
     assert _plain_lines_relative(d) is None
     svg = f'<path d="{d}"/>'
     assert _GEOMETRY.sub(_geometry, svg) == _two_passes(svg)
+
+
+#: matplotlib's default style, and another one (other marker sizes, edge widths, a dashed grid)
+STYLES = [{}, {"lines.markersize": 4.0, "lines.markeredgewidth": 1.5, "grid.linestyle": "--", "font.size": 9.0,
+               "axes.prop_cycle": __import__("matplotlib").cycler(color=["#aa3377", "k", "#66ccee"])}]
+
+
+def _marker_figure():
+    """Lines with markers as the report draws them: points and lines, NaN gaps, points beyond the
+    view, half-transparent markers, black ones without an edge (a <use> without a style), every other point marked, a legend (its own
+    markers), an error bar's caps, a scatter, a log axis and a second panel."""
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(7.0, 3.2))
+    ax1, ax2 = fig.subplots(1, 2)
+    x = np.geomspace(1e-3, 10.0, 25)
+    y = np.sqrt(x)
+    y[7] = np.nan
+    ax1.plot(x, y, "o-", ms=3, label="with a gap")
+    ax1.plot(x, 0.5 * y, "s", mfc="none", alpha=0.5, label="open squares")
+    ax1.plot(x, 0.3 * y, "^", mew=0, color="k", markevery=2, label="every other")  # no style at all
+    ax1.errorbar(x[::5], 0.2 * y[::5], yerr=0.05, fmt="D", capsize=2, label="error bars")
+    ax1.set_xscale("log")
+    ax1.set_xlim(1e-2, 3.0)  # points on both sides outside the view
+    ax1.legend(fontsize=7.5)
+    ax2.scatter([0.1, 0.5, 0.9], [1.0, 2.0, 1.5], s=12)
+    ax2.plot([0.0, 1.0], [0.0, 2.0], "x--", ms=6, mew=1.2)
+    ax2.plot([0.5], [1.0], "+", color="#123456")
+    ax2.grid(True)
+    return fig
+
+
+def _svg(fig, context=None) -> str:
+    import io
+    from contextlib import nullcontext
+
+    import matplotlib
+
+    buf = io.StringIO()
+    with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "t"}), (context or nullcontext()):
+        fig.savefig(buf, format="svg", metadata={"Date": None})
+    return buf.getvalue()
+
+
+@pytest.mark.parametrize("style", STYLES)
+def test_markers_written_at_once_change_no_byte(style):
+    """Every line's markers written in one string against matplotlib writing one ``<use>`` at a
+    time: the same SVG byte for byte, under two styles; and the shortcut was taken."""
+    import matplotlib
+    from matplotlib.backends.backend_svg import RendererSVG
+
+    from labfric.report import shortcuts_svg
+
+    with matplotlib.rc_context(style):
+        plain = _svg(_marker_figure())
+        taken = []
+        original = shortcuts_svg._marker_points
+
+        def counted(*args):
+            points = original(*args)
+            taken.append(points is not None and len(points) > 1)
+            return points
+
+        shortcuts_svg._marker_points = counted
+        try:
+            fast = _svg(_marker_figure(), shortcuts_svg._markers_written_at_once())
+        finally:
+            shortcuts_svg._marker_points = original
+    assert plain.count("<use ") > 100 and sum(taken) >= 5
+    assert fast == plain
+    assert RendererSVG.draw_markers.__module__ == "matplotlib.backends.backend_svg"  # put back
+
+
+def test_marker_points_are_the_segments_matplotlib_walks():
+    """``_marker_points`` against ``Path.iter_segments``' own walk (the last vertex of each segment,
+    NaNs dropped, clipped), and None for a path with curves (which matplotlib walks itself)."""
+    import numpy as np
+    from matplotlib.path import Path
+    from matplotlib.transforms import Affine2D
+
+    from labfric.report.shortcuts_svg import _marker_points
+
+    rng = np.random.default_rng(5)
+    vertices = rng.normal(size=(200, 2)) * 50
+    vertices[[3, 50, 51]] = np.nan
+    path, transform = Path(vertices), Affine2D().scale(2.0, -1.5).translate(10.0, 300.0)
+    clip = (0, 0, 300.0, 200.0)
+    walked = [v[-2:] for v, _ in path.iter_segments(transform, clip=clip, simplify=False) if len(v)]
+    np.testing.assert_array_equal(_marker_points(path, transform, clip), np.array(walked))
+    curved = Path([[0, 0], [1, 1], [2, 0]], [Path.MOVETO, Path.CURVE3, Path.CURVE3])
+    assert _marker_points(curved, transform, clip) is None

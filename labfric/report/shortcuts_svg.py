@@ -1,0 +1,119 @@
+"""SVG-writing shortcuts for the report's figures: the same bytes as matplotlib's SVG renderer writes,
+at less cost.
+
+matplotlib's SVG renderer (``backend_svg``, matplotlib 3.11) writes a line's markers one
+``<use>`` element at a time: for every point it works out the line's style again (colours to hex,
+widths to text), builds an attribute dictionary, and passes it through its XML writer, which
+escapes every name and value; the points come from a Python generator over the cleaned path.
+The shortcuts here write the same characters with the work done once per line instead of once per
+point. Each is a context that replaces one matplotlib method while a report figure is drawn and
+puts it back after; it is entered only from ``shortcuts.drawing_shortcuts``, which applies the
+shortcuts under the matplotlib release they were tested on (``shortcuts.shortcuts_apply``) and
+under no other. ``tests/report/test_svg_writing_fast.py`` draws figures with and without each one,
+under two styles, and compares the SVG byte for byte.
+"""
+
+from __future__ import annotations
+
+from contextlib import contextmanager
+
+import numpy as np
+
+
+@contextmanager
+def svg_writing_shortcuts():
+    """Every shortcut of this module, for one measuring pass or one drawing of a figure (entered by
+    ``shortcuts.drawing_shortcuts`` only under the tested matplotlib release)."""
+    with _markers_written_at_once():
+        yield
+
+
+@contextmanager
+def _replaced(owner, **attributes):
+    """``owner``'s attributes replaced for the context, the originals put back after it, also when a
+    drawing fails (``shortcuts._replaced``'s twin: this module is imported by that one)."""
+    originals = {name: getattr(owner, name) for name in attributes}
+    for name, value in attributes.items():
+        setattr(owner, name, value)
+    try:
+        yield
+    finally:
+        for name, value in originals.items():
+            setattr(owner, name, value)
+
+
+def _marker_points(path, transform, clip):
+    """The points at which ``RendererSVG.draw_markers`` puts a marker, as a (n, 2) array, or None
+    where the path holds curves. matplotlib walks ``path.iter_segments(transform, clip=clip,
+    simplify=False)`` and marks the last vertex of each segment; that generator is the cleaned path
+    (``Path.cleaned`` with the same arguments: NaNs removed, clipped, transformed, in C) read up to
+    its STOP code one segment at a time. For moves, lines and closes (one vertex per segment) the
+    segments' last vertices are the cleaned path's vertices themselves, taken here at once."""
+    from matplotlib.path import Path
+
+    cleaned = path.cleaned(transform=transform, remove_nans=True, clip=clip, snap=False, stroke_width=1.0,
+                           simplify=False, curves=True, sketch=None)
+    codes = cleaned.codes
+    stops = np.flatnonzero(codes == Path.STOP)
+    end = int(stops[0]) if len(stops) else len(codes)
+    if not np.isin(codes[:end], (Path.MOVETO, Path.LINETO, Path.CLOSEPOLY)).all():
+        return None
+    return cleaned.vertices[:end]
+
+
+@contextmanager
+def _markers_written_at_once():
+    """A line's markers written as matplotlib writes them, the repeated ``<use>`` elements in one
+    string. ``RendererSVG.draw_markers`` (below as it reads in matplotlib 3.11, but for its loop)
+    writes one ``<use>`` per point, each with the same reference, the point's x and y
+    (``_short_float_fmt``) and the same style: ``_get_style(gc, rgbFace)`` of a graphics context
+    the loop never changes, so worked out once here. The first ``<use>`` goes through the XML writer
+    as before (it closes the group's start tag); each further one is what the writer writes for it:
+    its indentation, the tag, the attributes quoted by the writer's own ``_quote_escape_attrib``, an
+    empty style left out, and "/>" with a new line. A line whose path holds curves is marked by the
+    original loop."""
+    from matplotlib.backends import backend_svg
+    from matplotlib.backends.backend_svg import RendererSVG
+    from matplotlib.transforms import Affine2D
+
+    quote, css, number = backend_svg._quote_escape_attrib, backend_svg._generate_css, backend_svg._short_float_fmt
+    original = RendererSVG.draw_markers
+
+    def draw_markers(self, gc, marker_path, marker_trans, path, trans, rgbFace=None):
+        if not len(path.vertices):
+            return
+        trans_and_flip = self._make_flip_transform(trans)
+        points = _marker_points(path, trans_and_flip, (0, 0, self.width * 72, self.height * 72))
+        if points is None or not len(points):
+            return original(self, gc, marker_path, marker_trans, path, trans, rgbFace)
+        writer = self.writer
+        path_data = self._convert_path(marker_path, marker_trans + Affine2D().scale(1.0, -1.0), simplify=False)
+        style = self._get_style_dict(gc, rgbFace)
+        dictkey = (path_data, css(style))
+        oid = self._markers.get(dictkey)
+        style = css({k: v for k, v in style.items() if k.startswith('stroke')})
+        if oid is None:
+            oid = self._make_id('m', dictkey)
+            writer.start('defs')
+            writer.element('path', id=oid, d=path_data, style=style)
+            writer.end('defs')
+            self._markers[dictkey] = oid
+        writer.start('g', **self._get_clip_attrs(gc))
+        if gc.get_url() is not None:
+            writer.start('a', {'xlink:href': gc.get_url(), 'target': '_blank'})
+        use_style = self._get_style(gc, rgbFace)
+        xs = [number(x) for x in points[:, 0].tolist()]
+        ys = [number(y) for y in points[:, 1].tolist()]
+        writer.element('use', attrib={'xlink:href': f'#{oid}', 'x': xs[0], 'y': ys[0], 'style': use_style})
+        if len(xs) > 1:
+            indent = writer._XMLWriter__indentation[:len(writer._XMLWriter__tags)]
+            head = f'{indent}<use xlink:href={quote(f"#{oid}")} x="'
+            tail = f'" style={quote(use_style)}/>\n' if use_style else '"/>\n'
+            # a number (digits, sign, point) is quoted by the writer in double quotes, nothing escaped
+            writer._XMLWriter__write("".join([f'{head}{x}" y="{y}{tail}' for x, y in zip(xs[1:], ys[1:])]))
+        if gc.get_url() is not None:
+            writer.end('a')
+        writer.end('g')
+
+    with _replaced(RendererSVG, draw_markers=draw_markers):
+        yield
