@@ -138,7 +138,11 @@ def _legend_placed_once_per_pass():
     offset is asked for (four times a figure: the layout's boxes, the check that nothing is cut, the
     drawing, its frame). The answer depends on the legend's size, the box it is anchored to, the axes'
     box and view and the resolution, all in the key, and on what the axes holds, which does not change
-    while a figure is measured or drawn."""
+    while a figure is measured or drawn. The renderer enters through its kind (what measures the
+    axes' texts: the SVG renderer of the measuring pass, or the one savefig wraps in a
+    ``MixedModeRenderer``, which hands every call to it) and its scale of points (the legend's pad),
+    so the place found for the layout's check serves the drawing too (it was found again there,
+    the renderer being another object of the same kind)."""
     from matplotlib.legend import Legend
 
     original = Legend._find_best_position
@@ -146,11 +150,13 @@ def _legend_placed_once_per_pass():
 
     def find_best(legend, width, height, renderer):
         axes = legend.axes
-        key = (id(legend), width, height, id(renderer), tuple(legend.get_bbox_to_anchor().bounds),
-               tuple(axes.bbox.bounds), tuple(axes.viewLim.bounds), legend.get_figure(root=True).dpi)
+        measurer = type(getattr(renderer, "_renderer", renderer))
+        key = (id(legend), width, height, measurer, renderer.points_to_pixels(legend._fontsize),
+               tuple(legend.get_bbox_to_anchor().bounds), tuple(axes.bbox.bounds), tuple(axes.viewLim.bounds),
+               legend.get_figure(root=True).dpi)
         found = memo.get(key)
         if found is None:
-            found = memo[key] = (original(legend, width, height, renderer), renderer)  # the renderer kept: ids unique
+            found = memo[key] = (original(legend, width, height, renderer), legend)  # the legend kept: ids unique
         return found[0]
 
     with _replaced(Legend, _find_best_position=find_best):

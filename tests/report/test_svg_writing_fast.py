@@ -157,3 +157,38 @@ def test_marker_points_are_the_segments_matplotlib_walks():
     np.testing.assert_array_equal(_marker_points(path, transform, clip), np.array(walked))
     curved = Path([[0, 0], [1, 1], [2, 0]], [Path.MOVETO, Path.CURVE3, Path.CURVE3])
     assert _marker_points(curved, transform, clip) is None
+
+
+@pytest.mark.parametrize("style", STYLES)
+def test_legend_place_found_for_the_layout_serves_the_drawing(style, monkeypatch):
+    """A legend placed by loc="best", measured and drawn as ``to_svg`` does (the report's margins
+    from an SVG renderer, then savefig's own renderer): the same SVG byte for byte with the
+    legend's place remembered as without, and its best place searched for once per axes geometry
+    (before and after the margins move the axes), not once more for the drawing's renderer."""
+    import matplotlib
+    from matplotlib.legend import Legend
+
+    from labfric.report import shortcuts
+    from labfric.report.figures import _fixed_layout
+
+    searches = [0]
+    original = Legend._find_best_position
+
+    def counted(*args, **kwargs):
+        searches[0] += 1
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(Legend, "_find_best_position", counted)
+
+    def drawn(remembered: bool) -> str:
+        searches[0] = 0
+        fig = _marker_figure()
+        context = shortcuts._legend_placed_once_per_pass() if remembered else None
+        with matplotlib.rc_context(style), (context or __import__("contextlib").nullcontext()):
+            options = _fixed_layout(fig)
+            assert options == {}  # the margins hold every label: the legend's place is asked of one geometry
+            return _svg(fig)
+
+    plain, plain_searches = drawn(False), searches[0]
+    assert drawn(True) == plain
+    assert searches[0] == 2 < plain_searches
