@@ -24,7 +24,7 @@ import numpy as np
 def svg_writing_shortcuts():
     """Every shortcut of this module, for one measuring pass or one drawing of a figure (entered by
     ``shortcuts.drawing_shortcuts`` only under the tested matplotlib release)."""
-    with _markers_written_at_once():
+    with _markers_written_at_once(), _packed_boxes_once_per_renderer():
         yield
 
 
@@ -117,3 +117,42 @@ def _markers_written_at_once():
 
     with _replaced(RendererSVG, draw_markers=draw_markers):
         yield
+
+
+@contextmanager
+def _packed_boxes_once_per_renderer():
+    """A packed box's extent and its children's offsets (``VPacker``/``HPacker``
+    ``_get_bbox_and_child_offsets``: a legend is a column of rows, each row a handle and a label)
+    worked out once per box and renderer while the context holds (one figure's measuring pass and
+    drawing). matplotlib packs the box again at every call: for the layout's boxes, the check that
+    nothing is cut, the legend's frame and its drawing, and at the drawing once more at each level
+    of the nesting, each time measuring every label. The answer depends on the renderer (its scale
+    of points and the texts it measures), the box's size, padding, spacing, alignment and mode, and
+    which children it shows, all in the key, and on what the children hold (label texts and fonts,
+    handle sizes), which nothing changes while a figure is measured or drawn. The extent is handed
+    out as a copy (callers translate it; none may change the one remembered)."""
+    from matplotlib.offsetbox import HPacker, VPacker
+
+    originals = {kind: kind._get_bbox_and_child_offsets for kind in (VPacker, HPacker)}
+    memo: dict = {}
+
+    def remembered(original):
+        def bbox_and_offsets(box, renderer):
+            children = box.get_visible_children()
+            key = (id(box), id(renderer), box.width, box.height, box.pad, box.sep, box.align, box.mode,
+                   tuple(map(id, children)))
+            found = memo.get(key)
+            if found is None:
+                bbox, offsets = original(box, renderer)
+                # the box, its children and the renderer kept with the answer: their ids stay unique
+                found = memo[key] = (bbox.frozen(), list(offsets), box, children, renderer)
+            return found[0].frozen(), list(found[1])
+
+        return bbox_and_offsets
+
+    with _replaced(VPacker, _get_bbox_and_child_offsets=remembered(originals[VPacker])), \
+            _replaced(HPacker, _get_bbox_and_child_offsets=remembered(originals[HPacker])):
+        try:
+            yield
+        finally:
+            memo.clear()

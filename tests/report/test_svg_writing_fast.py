@@ -98,7 +98,7 @@ def _marker_figure():
     return fig
 
 
-def _svg(fig, context=None) -> str:
+def _svg(fig, context=None, options=None) -> str:
     import io
     from contextlib import nullcontext
 
@@ -106,7 +106,7 @@ def _svg(fig, context=None) -> str:
 
     buf = io.StringIO()
     with matplotlib.rc_context({"svg.fonttype": "none", "svg.hashsalt": "t"}), (context or nullcontext()):
-        fig.savefig(buf, format="svg", metadata={"Date": None})
+        fig.savefig(buf, format="svg", metadata={"Date": None}, **(options or {}))
     return buf.getvalue()
 
 
@@ -192,3 +192,45 @@ def test_legend_place_found_for_the_layout_serves_the_drawing(style, monkeypatch
     plain, plain_searches = drawn(False), searches[0]
     assert drawn(True) == plain
     assert searches[0] == 2 < plain_searches
+
+
+def _legend_figure():
+    """Legends as the report's plugins make them: two columns with a title, one spread over the axes
+    (``mode="expand"``: its box's width set as it is drawn), one outside the axes on the figure, one
+    with a multi-line label, and ``_marker_figure``'s own."""
+    fig = _marker_figure()
+    ax1, ax2 = fig.axes[:2]
+    ax2.legend(["a rising line", "a mark\nin two lines"], title="what", ncol=2, loc="upper left")
+    ax1.legend(ncol=2, mode="expand", loc="lower left", bbox_to_anchor=(0.0, 1.02, 1.0, 0.2), fontsize=7.5)
+    fig.legend(["one", "two"], loc="outside right upper")
+    return fig
+
+
+@pytest.mark.parametrize("style", STYLES)
+def test_packed_boxes_once_per_renderer_change_no_byte(style):
+    """Legends packed once per box and renderer against matplotlib packing them at every call: the
+    same SVG byte for byte, saved as it is and cropped to what it draws (a measuring renderer, then
+    the drawing's), under two styles; and fewer packings."""
+    import matplotlib
+    from matplotlib.offsetbox import VPacker
+
+    from labfric.report import shortcuts_svg
+
+    packings = [0]
+    original = VPacker._get_bbox_and_child_offsets
+
+    def counted(box, renderer):
+        packings[0] += 1
+        return original(box, renderer)
+
+    VPacker._get_bbox_and_child_offsets = counted
+    try:
+        with matplotlib.rc_context(style):
+            for options in ({}, {"bbox_inches": "tight"}):
+                packings[0] = 0
+                plain = _svg(_legend_figure(), options=options)
+                plain_packings, packings[0] = packings[0], 0
+                assert _svg(_legend_figure(), shortcuts_svg._packed_boxes_once_per_renderer(), options) == plain
+                assert packings[0] < plain_packings / 2
+    finally:
+        VPacker._get_bbox_and_child_offsets = original
