@@ -56,7 +56,8 @@ def _marker_points(path, transform, clip):
     codes = cleaned.codes
     stops = np.flatnonzero(codes == Path.STOP)
     end = int(stops[0]) if len(stops) else len(codes)
-    if not np.isin(codes[:end], (Path.MOVETO, Path.LINETO, Path.CLOSEPOLY)).all():
+    codes = codes[:end]
+    if not ((codes == Path.MOVETO) | (codes == Path.LINETO) | (codes == Path.CLOSEPOLY)).all():
         return None
     return cleaned.vertices[:end]
 
