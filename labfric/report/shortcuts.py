@@ -116,8 +116,9 @@ def _ticks_once_per_pass():
         return list(found[1])
 
     def label_boxes(axis, ticks, renderer):
-        # the boxes lie where the axes is: its box is in the key
-        key = (id(axis), "boxes", id(renderer))
+        # the boxes lie where the axes is: its box is in the key; they are measured alike by every
+        # renderer of a kind (the drawing's reuses those the layout's check measured)
+        key = (id(axis), "boxes", _measurer(renderer))
         now = (state(axis), axis.axes.bbox.bounds, [id(t) for t in ticks])
         found = memo.get(key)
         if found is None or found[0] != now:
@@ -129,6 +130,14 @@ def _ticks_once_per_pass():
             yield
         finally:
             memo.clear()
+
+
+def _measurer(renderer) -> type:
+    """The kind of renderer that measures texts for ``renderer``: savefig's ``MixedModeRenderer``
+    hands every call to the renderer it wraps (``_renderer``; matplotlib's SVG renderer while
+    nothing is rasterized), so it measures as the SVG renderer of the layout's pass does (the same
+    text metrics at the SVG's fixed 72 dpi, the same scale of points)."""
+    return type(getattr(renderer, "_renderer", renderer))
 
 
 @contextmanager
@@ -150,8 +159,7 @@ def _legend_placed_once_per_pass():
 
     def find_best(legend, width, height, renderer):
         axes = legend.axes
-        measurer = type(getattr(renderer, "_renderer", renderer))
-        key = (id(legend), width, height, measurer, renderer.points_to_pixels(legend._fontsize),
+        key = (id(legend), width, height, _measurer(renderer), renderer.points_to_pixels(legend._fontsize),
                tuple(legend.get_bbox_to_anchor().bounds), tuple(axes.bbox.bounds), tuple(axes.viewLim.bounds),
                legend.get_figure(root=True).dpi)
         found = memo.get(key)

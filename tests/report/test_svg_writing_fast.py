@@ -234,3 +234,39 @@ def test_packed_boxes_once_per_renderer_change_no_byte(style):
                 assert packings[0] < plain_packings / 2
     finally:
         VPacker._get_bbox_and_child_offsets = original
+
+
+@pytest.mark.parametrize("style", STYLES)
+def test_tick_label_boxes_of_the_layout_serve_the_drawing(style, monkeypatch):
+    """Tick label boxes remembered per axis state and kind of renderer while a figure is measured
+    and drawn as ``to_svg`` does: the same SVG byte for byte as measuring them at every call, and
+    the drawing's renderer (savefig's, wrapping an SVG renderer) measures none the layout's SVG
+    renderer measured for the same axes geometry."""
+    import matplotlib
+    from matplotlib.axis import Axis
+
+    from labfric.report import shortcuts
+    from labfric.report.figures import _fixed_layout
+
+    measured: list = []
+    original = Axis._get_ticklabel_bboxes
+
+    def counted(axis, ticks, renderer):
+        measured.append(type(renderer).__name__)
+        return original(axis, ticks, renderer)
+
+    monkeypatch.setattr(Axis, "_get_ticklabel_bboxes", counted)
+
+    def drawn(remembered: bool) -> str:
+        measured.clear()
+        fig = _marker_figure()
+        fig.text(0.5, 0.99, "a note on the figure", ha="center", va="top")  # the layout then checks the whole figure
+        with matplotlib.rc_context(style), \
+                (shortcuts._ticks_once_per_pass() if remembered else __import__("contextlib").nullcontext()):
+            assert _fixed_layout(fig) == {}
+            return _svg(fig)
+
+    plain = drawn(False)
+    assert "MixedModeRenderer" in measured
+    assert drawn(True) == plain
+    assert measured and "MixedModeRenderer" not in measured
