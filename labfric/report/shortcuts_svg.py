@@ -72,13 +72,18 @@ def _markers_written_at_once():
     as before (it closes the group's start tag); each further one is what the writer writes for it:
     its indentation, the tag, the attributes quoted by the writer's own ``_quote_escape_attrib``, an
     empty style left out, and "/>" with a new line. A line whose path holds curves is marked by the
-    original loop."""
+    original loop; a ``draw_markers`` that is not matplotlib's own is left in place."""
     from matplotlib.backends import backend_svg
     from matplotlib.backends.backend_svg import RendererSVG
     from matplotlib.transforms import Affine2D
 
     quote, css, number = backend_svg._quote_escape_attrib, backend_svg._generate_css, backend_svg._short_float_fmt
     original = RendererSVG.draw_markers
+    if getattr(original, "__module__", None) != backend_svg.__name__:
+        # not matplotlib's own (a wrapper that records what the renderer is asked to draw, as the
+        # tests of the tick shortcuts use): the shortcut is matplotlib's loop, so it stands aside
+        yield
+        return
 
     def draw_markers(self, gc, marker_path, marker_trans, path, trans, rgbFace=None):
         if not len(path.vertices):
