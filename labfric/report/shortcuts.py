@@ -25,6 +25,7 @@ in turns, best of 3, load about 1 on 2 cores) 8.38 -> 7.27 s CPU, the same HTML 
 
 from __future__ import annotations
 
+import sys
 from contextlib import contextmanager
 
 import numpy as np
@@ -207,20 +208,14 @@ def _minor_ticks_in_view():
 
 def _empty_callbacks(like):
     """A new, empty event registry of the kind ``like`` is, accepting only "pchanged" (what every
-    artist's registry is made as), without ``CallbackRegistry.__init__``: its containers are set here
-    directly, the same ones it sets (a tick's five parts each need one: 32,000 registries for a report,
-    made by its general constructor in 0.2 s of CPU)."""
-    import itertools
-
-    from matplotlib import cbook
-
-    if type(like) is not cbook.CallbackRegistry or like.callbacks or like._signals != ["pchanged"]:
-        return cbook.CallbackRegistry(signals=["pchanged"])
-    registry = object.__new__(cbook.CallbackRegistry)
-    registry.__dict__ = {"_signals": ["pchanged"], "exception_handler": like.exception_handler, "callbacks": {},
-                         "_cid_gen": itertools.count(), "_func_cid_map": cbook._UnhashDict([]),
-                         "_pickled_cids": set()}
-    return registry
+    artist's registry is made as), with ``like``'s exception handler; anything but such a registry
+    gives matplotlib's default one. Made by matplotlib's own constructor: a registry assembled by
+    hand (its containers set directly, as this did before) took 1.9 us and 8 tracked objects, the
+    constructor takes 1.2 us and 6 (a tick's five parts each need one: 26,000 for the demo)."""
+    registry = sys.modules["matplotlib.cbook"].CallbackRegistry  # imported: ``like`` is matplotlib's
+    if type(like) is not registry or like.callbacks or like._signals != ["pchanged"]:
+        return registry(signals=["pchanged"])
+    return registry(like.exception_handler, signals=["pchanged"])
 
 
 def _clone_artist(artist):
