@@ -459,7 +459,9 @@ def _text_layouts_shared():
     the same for the same string, font, rotation, alignment, line spacing and resolution: computed
     once per process instead of once per tick label per pass (a tenth of a report's drawing). Texts
     that wrap (their width depends on the figure) or whose rotation follows their transform, and
-    TeX, are laid out by matplotlib as before."""
+    TeX, are laid out by matplotlib as before. The renderer enters by the kind that measures
+    (``_measurer``): savefig's wrapper measures as the layout's SVG renderer does, so the texts the
+    layout measured are not laid out again for the drawing (the demo's layouts 1,133 -> 568)."""
     from matplotlib.text import Text
 
     original = Text._get_layout
@@ -470,7 +472,7 @@ def _text_layouts_shared():
             return original(text, renderer)
         key = (text.get_text(), text._fontproperties.copy(), text.get_rotation(), text.get_rotation_mode(),
                text._horizontalalignment, text._verticalalignment, text._get_multialignment(), text._linespacing,
-               text.get_figure(root=True).dpi, type(renderer))
+               text.get_figure(root=True).dpi, _measurer(renderer))
         found = _TEXT_LAYOUTS.get(key)
         if found is None:
             found = _TEXT_LAYOUTS[key] = original(text, renderer)

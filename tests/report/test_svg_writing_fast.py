@@ -270,3 +270,41 @@ def test_tick_label_boxes_of_the_layout_serve_the_drawing(style, monkeypatch):
     assert "MixedModeRenderer" in measured
     assert drawn(True) == plain
     assert measured and "MixedModeRenderer" not in measured
+
+
+@pytest.mark.parametrize("style", STYLES)
+def test_text_layouts_of_the_layout_serve_the_drawing(style, monkeypatch):
+    """Text layouts shared by the kind of renderer that measures: the figure measured and drawn as
+    ``to_svg`` does gives the same SVG byte for byte as with layouts made at every call, and
+    savefig's renderer (an SVG renderer's wrapper) lays out none of the texts the layout's SVG
+    renderer laid out."""
+    import matplotlib
+    from matplotlib.text import Text
+
+    from labfric.report import shortcuts
+    from labfric.report.figures import _fixed_layout
+
+    monkeypatch.setattr(shortcuts, "_TEXT_LAYOUTS", {})
+    laid_out: list = []
+    original = Text._get_layout
+
+    def counted(text, renderer):
+        laid_out.append((type(renderer).__name__, text.get_text()))
+        return original(text, renderer)
+
+    monkeypatch.setattr(Text, "_get_layout", counted)
+
+    def drawn(shared: bool) -> str:
+        laid_out.clear()
+        fig = _marker_figure()
+        fig.text(0.5, 0.99, "a note on the figure", ha="center", va="top")
+        with matplotlib.rc_context(style), \
+                (shortcuts._text_layouts_shared() if shared else __import__("contextlib").nullcontext()):
+            assert _fixed_layout(fig) == {}
+            return _svg(fig)
+
+    plain = drawn(False)
+    measured = {s for kind, s in laid_out if kind == "RendererSVG"}
+    assert drawn(True) == plain
+    again = [s for kind, s in laid_out if kind == "MixedModeRenderer" and s in measured]
+    assert measured and not again
