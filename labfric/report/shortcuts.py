@@ -30,6 +30,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
+from labfric.report.shortcuts_svg import renderer_kind as _measurer
 from labfric.report.shortcuts_svg import svg_writing_shortcuts
 
 
@@ -131,14 +132,6 @@ def _ticks_once_per_pass():
             yield
         finally:
             memo.clear()
-
-
-def _measurer(renderer) -> type:
-    """The kind of renderer that measures texts for ``renderer``: savefig's ``MixedModeRenderer``
-    hands every call to the renderer it wraps (``_renderer``; matplotlib's SVG renderer while
-    nothing is rasterized), so it measures as the SVG renderer of the layout's pass does (the same
-    text metrics at the SVG's fixed 72 dpi, the same scale of points)."""
-    return type(getattr(renderer, "_renderer", renderer))
 
 
 @contextmanager

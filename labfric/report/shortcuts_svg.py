@@ -24,8 +24,17 @@ import numpy as np
 def svg_writing_shortcuts():
     """Every shortcut of this module, for one measuring pass or one drawing of a figure (entered by
     ``shortcuts.drawing_shortcuts`` only under the tested matplotlib release)."""
-    with _markers_written_at_once(), _packed_boxes_once_per_renderer():
+    with _markers_written_at_once(), _packed_boxes_once():
         yield
+
+
+def renderer_kind(renderer) -> type:
+    """The kind of renderer that measures texts for ``renderer``: savefig's ``MixedModeRenderer``
+    hands every call to the renderer it wraps (``_renderer``; matplotlib's SVG renderer while
+    nothing is rasterized), so it measures as the SVG renderer of the layout's pass does (the same
+    text metrics at the SVG's fixed 72 dpi, the same scale of points). Memos keyed by it serve the
+    drawing with what the layout's pass measured."""
+    return type(getattr(renderer, "_renderer", renderer))
 
 
 @contextmanager
@@ -126,17 +135,18 @@ def _markers_written_at_once():
 
 
 @contextmanager
-def _packed_boxes_once_per_renderer():
+def _packed_boxes_once():
     """A packed box's extent and its children's offsets (``VPacker``/``HPacker``
     ``_get_bbox_and_child_offsets``: a legend is a column of rows, each row a handle and a label)
-    worked out once per box and renderer while the context holds (one figure's measuring pass and
-    drawing). matplotlib packs the box again at every call: for the layout's boxes, the check that
-    nothing is cut, the legend's frame and its drawing, and at the drawing once more at each level
-    of the nesting, each time measuring every label. The answer depends on the renderer (its scale
-    of points and the texts it measures), the box's size, padding, spacing, alignment and mode, and
-    which children it shows, all in the key, and on what the children hold (label texts and fonts,
-    handle sizes), which nothing changes while a figure is measured or drawn. The extent is handed
-    out as a copy (callers translate it; none may change the one remembered)."""
+    worked out once per box and kind of renderer (``renderer_kind``) while the context holds (one
+    figure's measuring pass and drawing). matplotlib packs the box again at every call: for the
+    layout's boxes, the check that nothing is cut, the legend's frame and its drawing, and at the
+    drawing once more at each level of the nesting, each time measuring every label. The answer
+    depends on the renderer (its scale of points and the texts it measures), the figure's
+    resolution, the box's size, padding, spacing, alignment and mode, and which children it shows,
+    all in the key, and on what the children hold (label texts and fonts, handle sizes), which
+    nothing changes while a figure is measured or drawn. The extent is handed out as a copy
+    (callers translate it; none may change the one remembered)."""
     from matplotlib.offsetbox import HPacker, VPacker
 
     originals = {kind: kind._get_bbox_and_child_offsets for kind in (VPacker, HPacker)}
@@ -145,13 +155,14 @@ def _packed_boxes_once_per_renderer():
     def remembered(original):
         def bbox_and_offsets(box, renderer):
             children = box.get_visible_children()
-            key = (id(box), id(renderer), box.width, box.height, box.pad, box.sep, box.align, box.mode,
-                   tuple(map(id, children)))
+            figure = box.get_figure(root=True)
+            key = (id(box), renderer_kind(renderer), renderer.points_to_pixels(1.0), getattr(figure, "dpi", None),
+                   box.width, box.height, box.pad, box.sep, box.align, box.mode, tuple(map(id, children)))
             found = memo.get(key)
             if found is None:
                 bbox, offsets = original(box, renderer)
-                # the box, its children and the renderer kept with the answer: their ids stay unique
-                found = memo[key] = (bbox.frozen(), list(offsets), box, children, renderer)
+                # the box and its children kept with the answer: their ids stay unique
+                found = memo[key] = (bbox.frozen(), list(offsets), box, children)
             return found[0].frozen(), list(found[1])
 
         return bbox_and_offsets

@@ -74,8 +74,9 @@ STYLES = [{}, {"lines.markersize": 4.0, "lines.markeredgewidth": 1.5, "grid.line
 
 def _marker_figure():
     """Lines with markers as the report draws them: points and lines, NaN gaps, points beyond the
-    view, half-transparent markers, black ones without an edge (a <use> without a style), every other point marked, a legend (its own
-    markers), an error bar's caps, a scatter, a log axis and a second panel."""
+    view, half-transparent markers, black ones without an edge (a <use> without a style), every
+    other point marked, a legend (its own markers), an error bar's caps, a scatter, a log axis and
+    a second panel."""
     import numpy as np
     from matplotlib.figure import Figure
 
@@ -207,10 +208,10 @@ def _legend_figure():
 
 
 @pytest.mark.parametrize("style", STYLES)
-def test_packed_boxes_once_per_renderer_change_no_byte(style):
-    """Legends packed once per box and renderer against matplotlib packing them at every call: the
-    same SVG byte for byte, saved as it is and cropped to what it draws (a measuring renderer, then
-    the drawing's), under two styles; and fewer packings."""
+def test_packed_boxes_once_change_no_byte(style):
+    """Legends packed once per box and kind of renderer against matplotlib packing them at every
+    call: the same SVG byte for byte, saved as it is and cropped to what it draws (a measuring
+    renderer, then the drawing's), under two styles; and fewer packings."""
     import matplotlib
     from matplotlib.offsetbox import VPacker
 
@@ -230,7 +231,7 @@ def test_packed_boxes_once_per_renderer_change_no_byte(style):
                 packings[0] = 0
                 plain = _svg(_legend_figure(), options=options)
                 plain_packings, packings[0] = packings[0], 0
-                assert _svg(_legend_figure(), shortcuts_svg._packed_boxes_once_per_renderer(), options) == plain
+                assert _svg(_legend_figure(), shortcuts_svg._packed_boxes_once(), options) == plain
                 assert packings[0] < plain_packings / 2
     finally:
         VPacker._get_bbox_and_child_offsets = original
