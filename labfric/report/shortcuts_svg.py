@@ -11,6 +11,19 @@ puts it back after; it is entered only from ``shortcuts.drawing_shortcuts``, whi
 shortcuts under the matplotlib release they were tested on (``shortcuts.shortcuts_apply``) and
 under no other. ``tests/report/test_svg_writing_fast.py`` draws figures with and without each one,
 under two styles, and compares the SVG byte for byte.
+
+Beside them, ``renderer_kind``: what measures texts for a renderer. savefig draws through a
+``MixedModeRenderer`` that hands every call to an SVG renderer like the one the report's layout
+measures with, so memos keyed by the kind (tick label boxes, a legend's best place and its packed
+boxes, text layouts, in ``shortcuts``; the packed boxes here) serve the drawing with what the layout
+measured instead of measuring it again.
+
+Measured on the demo's first report (72 sections, 98 figures, drawn again in one process by
+``python -m labfric.report.drawing_cost``; the code before, d5d9701, and after in turns, best of 3
+to 4, load 1.5-2 on 2 cores): 7.08-7.40 -> 6.40-6.80 s CPU, of which ``to_svg`` 5.56-5.80 -> 4.61-4.84 s
+(with the collector off, as in the drawing workers: 6.74 -> 6.02 s, ``to_svg`` 5.35 -> 4.62 s),
+with ``compact_svg``'s one pass over path data (``figures.py``); every SVG of the page the same
+bytes.
 """
 
 from __future__ import annotations
