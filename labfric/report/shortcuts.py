@@ -25,9 +25,13 @@ in turns, best of 3, load about 1 on 2 cores) 8.38 -> 7.27 s CPU, the same HTML 
 
 from __future__ import annotations
 
+import sys
 from contextlib import contextmanager
 
 import numpy as np
+
+from labfric.report.shortcuts_svg import renderer_kind as _measurer
+from labfric.report.shortcuts_svg import svg_writing_shortcuts
 
 
 #: matplotlib releases whose internals the shortcuts were written and tested against; under any other
@@ -52,7 +56,8 @@ def drawing_shortcuts():
         return
     with _ticks_once_per_pass(), _minor_ticks_in_view(), _ticks_cloned(), _text_layouts_shared(), \
             _marker_copies_shallow(), _ticks_drawn_together(), _legend_placed_once_per_pass(), \
-            _font_entries_shared(), _box_unions_at_once():
+            _font_entries_shared(), _box_unions_at_once(), \
+            svg_writing_shortcuts():
         yield
 
 
@@ -113,8 +118,9 @@ def _ticks_once_per_pass():
         return list(found[1])
 
     def label_boxes(axis, ticks, renderer):
-        # the boxes lie where the axes is: its box is in the key
-        key = (id(axis), "boxes", id(renderer))
+        # the boxes lie where the axes is: its box is in the key; they are measured alike by every
+        # renderer of a kind (the drawing's reuses those the layout's check measured)
+        key = (id(axis), "boxes", _measurer(renderer))
         now = (state(axis), axis.axes.bbox.bounds, [id(t) for t in ticks])
         found = memo.get(key)
         if found is None or found[0] != now:
@@ -135,7 +141,11 @@ def _legend_placed_once_per_pass():
     offset is asked for (four times a figure: the layout's boxes, the check that nothing is cut, the
     drawing, its frame). The answer depends on the legend's size, the box it is anchored to, the axes'
     box and view and the resolution, all in the key, and on what the axes holds, which does not change
-    while a figure is measured or drawn."""
+    while a figure is measured or drawn. The renderer enters through its kind (what measures the
+    axes' texts: the SVG renderer of the measuring pass, or the one savefig wraps in a
+    ``MixedModeRenderer``, which hands every call to it) and its scale of points (the legend's pad),
+    so the place found for the layout's check serves the drawing too (it was found again there,
+    the renderer being another object of the same kind)."""
     from matplotlib.legend import Legend
 
     original = Legend._find_best_position
@@ -143,11 +153,12 @@ def _legend_placed_once_per_pass():
 
     def find_best(legend, width, height, renderer):
         axes = legend.axes
-        key = (id(legend), width, height, id(renderer), tuple(legend.get_bbox_to_anchor().bounds),
-               tuple(axes.bbox.bounds), tuple(axes.viewLim.bounds), legend.get_figure(root=True).dpi)
+        key = (id(legend), width, height, _measurer(renderer), renderer.points_to_pixels(legend._fontsize),
+               tuple(legend.get_bbox_to_anchor().bounds), tuple(axes.bbox.bounds), tuple(axes.viewLim.bounds),
+               legend.get_figure(root=True).dpi)
         found = memo.get(key)
         if found is None:
-            found = memo[key] = (original(legend, width, height, renderer), renderer)  # the renderer kept: ids unique
+            found = memo[key] = (original(legend, width, height, renderer), legend)  # the legend kept: ids unique
         return found[0]
 
     with _replaced(Legend, _find_best_position=find_best):
@@ -190,20 +201,14 @@ def _minor_ticks_in_view():
 
 def _empty_callbacks(like):
     """A new, empty event registry of the kind ``like`` is, accepting only "pchanged" (what every
-    artist's registry is made as), without ``CallbackRegistry.__init__``: its containers are set here
-    directly, the same ones it sets (a tick's five parts each need one: 32,000 registries for a report,
-    made by its general constructor in 0.2 s of CPU)."""
-    import itertools
-
-    from matplotlib import cbook
-
-    if type(like) is not cbook.CallbackRegistry or like.callbacks or like._signals != ["pchanged"]:
-        return cbook.CallbackRegistry(signals=["pchanged"])
-    registry = object.__new__(cbook.CallbackRegistry)
-    registry.__dict__ = {"_signals": ["pchanged"], "exception_handler": like.exception_handler, "callbacks": {},
-                         "_cid_gen": itertools.count(), "_func_cid_map": cbook._UnhashDict([]),
-                         "_pickled_cids": set()}
-    return registry
+    artist's registry is made as), with ``like``'s exception handler; anything but such a registry
+    gives matplotlib's default one. Made by matplotlib's own constructor: a registry assembled by
+    hand (its containers set directly, as this did before) took 1.9 us and 8 tracked objects, the
+    constructor takes 1.2 us and 6 (a tick's five parts each need one: 26,000 for the demo)."""
+    registry = sys.modules["matplotlib.cbook"].CallbackRegistry  # imported: ``like`` is matplotlib's
+    if type(like) is not registry or like.callbacks or like._signals != ["pchanged"]:
+        return registry(signals=["pchanged"])
+    return registry(like.exception_handler, signals=["pchanged"])
 
 
 def _clone_artist(artist):
@@ -447,7 +452,9 @@ def _text_layouts_shared():
     the same for the same string, font, rotation, alignment, line spacing and resolution: computed
     once per process instead of once per tick label per pass (a tenth of a report's drawing). Texts
     that wrap (their width depends on the figure) or whose rotation follows their transform, and
-    TeX, are laid out by matplotlib as before."""
+    TeX, are laid out by matplotlib as before. The renderer enters by the kind that measures
+    (``_measurer``): savefig's wrapper measures as the layout's SVG renderer does, so the texts the
+    layout measured are not laid out again for the drawing (the demo's layouts 1,133 -> 568)."""
     from matplotlib.text import Text
 
     original = Text._get_layout
@@ -458,7 +465,7 @@ def _text_layouts_shared():
             return original(text, renderer)
         key = (text.get_text(), text._fontproperties.copy(), text.get_rotation(), text.get_rotation_mode(),
                text._horizontalalignment, text._verticalalignment, text._get_multialignment(), text._linespacing,
-               text.get_figure(root=True).dpi, type(renderer))
+               text.get_figure(root=True).dpi, _measurer(renderer))
         found = _TEXT_LAYOUTS.get(key)
         if found is None:
             found = _TEXT_LAYOUTS[key] = original(text, renderer)
