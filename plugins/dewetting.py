@@ -11,7 +11,12 @@ time w/v: of the micro contacts inside the patches where a finer scale is known 
 those same micro contacts, so alpha = mu_adh,wet / mu_adh,dry, Eq. 114, is their dry share; the
 squeeze_out docstring, point 6), times the work of separation under the liquid over the dry one,
 W_wet / W_dry = -S / (gamma_R + gamma_F - gamma_RF) from the ``spreading`` result (point 8; 1 with a
-warning when the spreading step could not give W_dry). With ``drainage = rough`` (and the block's
+warning when the spreading step could not give W_dry). A finer scale's crests are the substrate's
+(``micro_frame = substrate``, the default; squeeze_out point 10): fixed while the rubber streams
+over them, each squeezes the film from the valley's full gap only while the film crosses it (4 b / v)
+and is dry when that reaches its rupture film and the dewetting front outruns the rubber (v_d > v);
+``micro_frame = rubber`` lets them travel with the rubber through the macro patch (points 5 and 5c:
+a texture on the rubber; the model before version 13). With ``drainage = rough`` (and the block's
 ``block_length`` and ``block_width``) only the share of the dry contact that the substrate's texture
 has drained while under the block can dry (``labfric.models.squeeze_rough``, Lorenz & Persson's
 squeeze-out through the roughness; squeeze_out point 9): the micro wave's grooves drain along their
@@ -424,7 +429,7 @@ def _squeeze_out(inputs: Inputs, params: dict, speeds, warnings: list) -> Result
         liquid = _squeeze_liquid(case)
         drainage, drainage_source = _drainage(micro, params, E_of, liquid.viscosity_Pa_s, v, sets, texture, contacts)
         curve = squeeze_out.alpha_curve(v, sets, liquid, E_of, geometry, math.inf if h0 is None else float(h0), micro,
-                                        drainage, contacts)
+                                        drainage, contacts, params["micro_frame"])
         rows = curve["points"]
         if drainage is not None and liquid.spreading_N_m < 0:
             sealed = max(zip(texture["sealed"].tolist(), texture["n"].tolist()))
@@ -478,9 +483,9 @@ def _squeeze_out(inputs: Inputs, params: dict, speeds, warnings: list) -> Result
         warnings.append(f"{len(outside)} speeds ({', '.join(f'{x:.3g}' for x in outside)} m/s) outside the hysteresis "
                         f"step's solved speeds ({sets[0].speed_m_s:.3g}-{sets[-1].speed_m_s:.3g} m/s): the contact "
                         "patches of the nearest solved speed are used (contact times outside the computed range)")
-    model_name = squeeze_out.MODEL_NAME + ("" if params["drainage"] == "none" or micro is None else
-                                           "; x the texture's drained share within the block's passage "
-                                           "(Lorenz & Persson squeeze-out through the roughness)")
+    model_name = squeeze_out.MODEL_NAME + ("" if micro is None else "; " + squeeze_out.FRAME_NAME[params["micro_frame"]]) \
+        + ("" if params["drainage"] == "none" or micro is None else
+           "; x the texture's drained share within the block's passage (Lorenz & Persson squeeze-out through the roughness)")
     data = {"model": "squeeze_out", "model_name": model_name, "model_source": squeeze_out.MODEL_SOURCE,
             "speeds_m_s": [float(x) for x in v], "alpha_predicted": alpha, "work_of_separation": work,
             "dewetting_speed_m_s": vd_max,
@@ -570,6 +575,9 @@ def plot(result: Result) -> dict:
         first = t[t["liquid"] == t["liquid"].iloc[0]]
         ax2.loglog(first["speed_m_s"], first["contact_time_max_s"], "--", color="0.4", label="t_c = w/v, widest patch")
         ax2.loglog(first["speed_m_s"], first["contact_time_min_s"], ":", color="0.4", label="t_c, narrowest patch")
+        if "crest_time_max_s" in first and not np.allclose(first["crest_time_max_s"], first["contact_time_max_s"]):
+            # crests fixed on the substrate: the film is squeezed only while it crosses one (point 10)
+            ax2.loglog(first["speed_m_s"], first["crest_time_max_s"], "-.", color="0.6", label="t_pass = 4 b/v, widest crest")
         ax.set_xscale("log")
         ax.set_ylim(-0.02, 1.02)
         ax.set_xlabel("sliding speed v (m/s)")
@@ -601,7 +609,8 @@ def report(result: Result) -> ReportSection:
         cols = ["liquid", "speed_m_s", "alpha_predicted", "patches", "micro_contact_share", "drained_share", "sealed_share",
                 "dry_share_of_patch_area",
                 "h_rupture_min_m", "squeeze_time_min_s",
-                "squeeze_time_max_s", "contact_time_min_s", "contact_time_max_s", "dewetting_speed_max_m_s",
+                "squeeze_time_max_s", "contact_time_min_s", "contact_time_max_s", "crest_time_min_s",
+                "crest_time_max_s", "dewetting_speed_max_m_s",
                 "patches_below_molecule", "patches_above_sound_speed", "patches_held_by_surfactant",
                 "within_solved_speeds"]
         return ReportSection(title="Squeeze-out and dewetting: predicted α", html=html,
@@ -621,7 +630,7 @@ def report(result: Result) -> ReportSection:
 ANALYSIS = Analysis(
     name="dewetting",
     function=dewetting,
-    version="12",
+    version="13",
     description="squeeze-out, rupture and dewetting of the lubricant film per contact patch of a hysteresis "
                 "solution: predicted alpha(v); without one, v_d = S^2/(h_min eta E') (Eq. 113, Hamrock-Dowson h_min)",
     uses=("spreading", "mastering", "prony", "hysteresis", "roughness"),
@@ -666,6 +675,11 @@ ANALYSIS = Analysis(
                   "direction (the substrate's texture stays under it for block_length / v)"),
         Parameter("block_width", None, "m", "squeeze-out, drainage = rough: the block's width across the sliding "
                   "direction (grooves sealed across the sliding direction drain along it)"),
+        Parameter("micro_frame", "substrate", "", "squeeze-out with a finer scale: where its crests are. "
+                  "substrate = fixed in the substrate frame, the rubber streams over them (the multi-indenter's "
+                  "micro wave, a measured band; labfric.models.squeeze_out point 10); rubber = they travel with "
+                  "the rubber through the macro patch (a rough rubber on a smooth substrate; the model before "
+                  "dewetting v13)", type="str", choices=squeeze_out.FRAMES),
         Parameter("micro_cutoff", None, "m", "squeeze-out with a roughness result: the shortest wavelength the "
                   "measured self-affine spectrum is extended to (default 0.5e-6, the profilometer's lateral "
                   "resolution, physics.md section 7)"),
