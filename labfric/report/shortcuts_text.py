@@ -1,39 +1,33 @@
 """Drawing shortcuts for the text of the report's figures: the same SVG as matplotlib draws, with
-fewer texts measured and laid out again.
+the tick labels of an axis placed at once.
 
-A report figure is measured once (``figures._fixed_layout``: an SVG renderer, ``RendererSVG``) and
-then drawn (``savefig``: an SVG renderer wrapped in a ``MixedModeRenderer``, which hands every
-question about text to the SVG renderer inside it). matplotlib measures every text again for each
-renderer: the tick labels of every axis (their boxes place the axis label and the offset text), the
-layout of every text, the boxes of every legend's rows and columns. The answers do not depend on
-which of the two renderers asks: both measure text with the same SVG renderer method
-(``get_text_width_height_descent``, shared across renderers by ``figures.shared_text_caches``) at
-the same resolution (the SVG's 72 dpi, in every key). Each shortcut below is a context that
-replaces one matplotlib internal (matplotlib 3.11, as ``labfric.report.shortcuts``; entered only
-from ``shortcuts.drawing_shortcuts``, after its ``shortcuts_apply`` check) while a report figure is
-measured or drawn, and restores it after. Each remembers an answer under a key holding everything
-the answer is computed from, for the SVG renderer and the wrapped one alike; any other renderer
-(Agg, a rasterizing pass, TeX) is left to matplotlib. ``tests/report/test_shortcuts_text.py``
-draws figures with and without each and compares the SVG byte for byte.
+A report figure is measured once (``figures._fixed_layout``) and then drawn (``savefig``); at
+each, every axis measures its tick labels (``Axis._get_ticklabel_bboxes``: their boxes place the
+axis label and the offset text and enter the layout's margins), the demo's report 10,000 label
+boxes. The layouts of the labels' texts are shared (``shortcuts._text_layouts_shared``), and the
+boxes are remembered per axis state and kind of renderer (``shortcuts._ticks_once_per_pass``, with
+``shortcuts_svg.renderer_kind``); what is left of a box is its anchor, the label's position through
+its transform, one ``Transform.transform`` call per label (its Python path around two numpy calls
+is most of a box's cost). The shortcut here places the anchors of the labels that share a transform
+in one call. It is a context that replaces one matplotlib internal (matplotlib 3.11, as those of
+``labfric.report.shortcuts``; entered only from ``shortcuts.drawing_shortcuts``, after its
+``shortcuts_apply`` check) while a report figure is measured or drawn, and restores it after;
+``tests/report/test_shortcuts_text.py`` compares its boxes with matplotlib's to the bit and the
+SVG drawn with and without it byte for byte, under two styles.
 
-- ``_tick_label_boxes_across_renderers``: the tick labels' boxes of an axis (``Axis.
-  _get_ticklabel_bboxes``; 10,000 text extents for the demo's report) measured in the measuring
-  pass serve the drawing where the labels and the axes' geometry are the same (the drawing is
-  done where the measuring pass left the axes).
-- ``_text_layouts_across_renderers``: a text's layout (``Text._get_layout``) made for the SVG
-  renderer serves the wrapped one (``shortcuts._text_layouts_shared`` keys its layouts by the
-  renderer's class, so each text was laid out twice).
-- ``_legend_boxes_across_renderers``: the boxes and offsets of a legend's rows and columns
-  (``VPacker``/``HPacker._get_bbox_and_child_offsets``) computed once per content and resolution:
-  matplotlib packs each legend again from its texts for every question (its size, its offset, its
-  drawing, each row's drawing: 800 packings for the demo's 89 legends).
+Measured on the demo's first report (72 sections, 96 figures, drawn again in one process by
+``python -m labfric.report.drawing_cost`` with cProfile counting Python calls, which do not vary
+with the machine's load as its CPU seconds do): 11.50 million calls with this branch's text side
+off, 10.90 million with the warm-up's label parsing alone (the calls moved in front of the fork,
+``page.warm_matplotlib``), 10.43 million with the anchors placed at once too; CPU seconds in
+turns with the text side off, best of 6 at load 1-2 on 2 cores: 7.13 -> 5.84 s (the medians
+7.7 -> 7.0 s; the warm-up's 0.2 s is not counted by that tool); every section's SVG the same bytes.
 
-Measured on the demo's first report (72 sections, 98 figures, ``python -m labfric.report.drawing_cost``
-on a finished run, this module's shortcuts and the warm-up's label parsing off and on in turns, 8
-times each, load 1.6-2.4 on 2 cores): 7.09 -> 6.49 s CPU at best, 7.9 -> 6.9 s at the median; in
-``to_svg`` 5.54 -> 4.95 s at best (0.2 s of it the label parsing moved to ``page.warm_matplotlib``,
-which that tool does not count); tick label extents measured 10,192 -> 1,900 times one by one, the
-SVG of every section the same byte for byte.
+Tried and dropped: the tick label boxes, text layouts and legend packings shared between the
+measuring pass's SVG renderer and savefig's ``MixedModeRenderer`` (each measured again by
+matplotlib for each renderer): ``shortcuts_svg.renderer_kind`` (report10, merged first) keys the
+memos of ``labfric.report.shortcuts`` that way, so this module's own memos only added keys to build
+(10.43 -> 10.65 million calls).
 
 Not here, measured: mathtext parsing (81 parses of 40 strings for the demo's report, 5-7 ms each,
 0.6-0.9 s of CPU in one process). Each distinct label is parsed twice per process, once at 100 pt
@@ -54,12 +48,9 @@ import numpy as np
 @contextmanager
 def text_shortcuts():
     """Every shortcut of this module, for one measuring pass and drawing of a figure (entered from
-    ``shortcuts.drawing_shortcuts``: none under a matplotlib release it was not tested on). Each
-    wraps what is in place when it is entered and keys its answers by renderer kind, not renderer,
-    so it holds inside or outside the shortcuts of ``labfric.report.shortcuts``."""
-    # the anchors entered before the boxes: the boxes' memo asks them on a miss
-    with _text_layouts_across_renderers(), _tick_label_anchors_at_once(), _tick_label_boxes_across_renderers(), \
-            _legend_boxes_across_renderers():
+    ``shortcuts.drawing_shortcuts``: none under a matplotlib release it was not tested on); entered
+    first, so that the memos of ``labfric.report.shortcuts`` ask it only what they do not hold."""
+    with _tick_label_anchors_at_once():
         yield
 
 
@@ -76,122 +67,6 @@ def _replaced(owner, **attributes):
     finally:
         for name, value in originals.items():
             setattr(owner, name, value)
-
-
-def _svg_kind(renderer) -> str | None:
-    """"svg" for the SVG renderer and for a ``MixedModeRenderer`` drawing vectors with one (every
-    text question it is asked goes to that SVG renderer); None for any other renderer, and for a
-    mixed one while it rasterizes."""
-    from matplotlib.backends.backend_mixed import MixedModeRenderer
-    from matplotlib.backends.backend_svg import RendererSVG
-
-    kind = type(renderer)
-    if kind is RendererSVG or (kind is MixedModeRenderer and type(renderer._renderer) is RendererSVG):
-        return "svg"
-    return None
-
-
-def _font_key(prop) -> tuple:
-    """What a ``FontProperties`` is compared by (matplotlib 3.11's ``__hash__`` hashes its attribute
-    values, ``__eq__`` compares the hashes): the values themselves, a tuple that a later change of
-    the object cannot change."""
-    return tuple(prop.__dict__.values())
-
-
-def _layout_key(text) -> tuple | None:
-    """Everything a text's layout (``Text._get_layout``) is computed from but the renderer and the
-    resolution: its string (and whether its dollars mean mathtext), font, rotation, alignments and
-    line spacing; None for what this module leaves to matplotlib (a text that wraps, whose width
-    depends on where it stands; TeX; a rotation that follows the text's transform; a class of text
-    other than matplotlib's own). The font is its properties, as in matplotlib's own text caches
-    and ``figures.shared_text_caches``: the font file a family name finds is taken to stay the same
-    for the process (rcParams' family lists are not changed between figures)."""
-    if type(text).__name__ not in ("Text", "Annotation") or text.get_wrap() or text.get_usetex() \
-            or getattr(text, "_transform_rotates_text", False):
-        return None
-    return (text.get_text(), text.get_parse_math(), _font_key(text._fontproperties), text.get_rotation(),
-            text.get_rotation_mode(), text._horizontalalignment, text._verticalalignment, text._get_multialignment(),
-            text._linespacing)
-
-
-#: text layouts by (layout key, resolution, renderer kind), kept for the process as
-#: ``shortcuts._TEXT_LAYOUTS`` is (forked drawing workers inherit them)
-_LAYOUTS: dict = {}
-
-
-@contextmanager
-def _text_layouts_across_renderers():
-    """A text laid out once for the SVG renderer and the wrapped one. ``Text._get_layout`` asks the
-    renderer for the extents of its lines and of "lp" (``_get_text_metrics_with_cache``) and whether
-    it has font height metrics of its own; a ``MixedModeRenderer`` answers each by its SVG
-    renderer's method, so the layout is the same number for number. Keyed by the text's layout key
-    and the figure's resolution (the layout scales the font's line metrics by it)."""
-    from matplotlib.text import Text
-
-    previous = Text._get_layout
-
-    def layout(text, renderer):
-        kind = _svg_kind(renderer)
-        key = None if kind is None else _layout_key(text)
-        if key is None:
-            return previous(text, renderer)
-        key = (key, text.get_figure(root=True).dpi, kind)
-        found = _LAYOUTS.get(key)
-        if found is None:
-            found = _LAYOUTS[key] = previous(text, renderer)
-        return found
-
-    with _replaced(Text, _get_layout=layout):
-        yield
-
-
-def _label_state(label) -> tuple:
-    """What a tick label's box is computed from besides its axes' geometry: whether it is measured
-    at all (visible, in the layout), its layout key, its position and its transform (the object: the
-    tick makes a new one when its padding changes; what it computes follows the axes' geometry)."""
-    if not label.get_visible():
-        return (id(label), False)
-    return (id(label), True, label.get_in_layout(), _layout_key(label), label._x, label._y, id(label._transform))
-
-
-@contextmanager
-def _tick_label_boxes_across_renderers():
-    """An axis' tick label boxes (``Axis._get_ticklabel_bboxes``) measured once for the measuring
-    pass and the drawing. A box is the label's layout (``_text_layouts_across_renderers``: the same
-    for both renderers) moved to where the label's transform puts its anchor; that transform is
-    made of the axes' transforms (its box on the canvas, its view limits, the scales of its two
-    axes) and the tick's padding (in points, through the figure's resolution), all in the key with
-    every label's own state. Only on matplotlib's plain ``Axes`` (colour bars, twins and insets are
-    ones); an axes of another class may place its labels by other means."""
-    from matplotlib.axes import Axes
-    from matplotlib.axis import Axis
-
-    previous = Axis._get_ticklabel_bboxes
-    memo: dict = {}
-
-    def label_boxes(axis, ticks, renderer):
-        kind = _svg_kind(renderer)
-        axes = axis.axes
-        if kind is None or type(axes) is not Axes:
-            return previous(axis, ticks, renderer)
-        labels = [_label_state(t.label1) + _label_state(t.label2) for t in ticks]
-        if any(len(state) > 2 and state[3] is None for state in labels):
-            return previous(axis, ticks, renderer)  # a label matplotlib lays out alone
-        now = (axis.get_figure(root=True).dpi, tuple(axes.bbox.bounds), tuple(axes.viewLim.bounds),
-               id(axes.xaxis._scale), id(axes.yaxis._scale), kind, tuple(labels))
-        key = id(axis)
-        found = memo.get(key)
-        if found is None or found[0] != now:
-            # the ticks, their labels and the scales are kept with the answer: their ids stay unique
-            found = memo[key] = (now, previous(axis, ticks, renderer), list(ticks), axes.xaxis._scale,
-                                 axes.yaxis._scale, axis)
-        return list(found[1][0]), list(found[1][1])
-
-    with _replaced(Axis, _get_ticklabel_bboxes=label_boxes):
-        try:
-            yield
-        finally:
-            memo.clear()
 
 
 def _pointwise_exact(transform) -> bool:
@@ -253,12 +128,17 @@ def _tick_label_anchors_at_once():
     one side share their transform, and a transform maps each point of an array on its own, by the
     same operations as a single point where it is made of affine parts and base-10 or base-2 log
     scales (``_pointwise_exact``; any other transform: each label alone), so each box is the same
-    number for number. Only for
-    matplotlib's ``Text`` asked with a renderer (an axis of another kind, or no renderer: matplotlib)."""
+    number for number. Only for matplotlib's ``Text`` asked with a renderer (a label of another
+    class, or no renderer: matplotlib)."""
     from matplotlib.axis import Axis
     from matplotlib.text import Text
 
     previous = Axis._get_ticklabel_bboxes
+    if (previous.__module__, previous.__qualname__) != ("matplotlib.axis", "Axis._get_ticklabel_bboxes"):
+        # in place of matplotlib's own computation only: a wrapper of it in place (a memo entered
+        # around this figure's drawing, a test's counter) keeps getting every call
+        yield
+        return
 
     def label_boxes(axis, ticks, renderer):
         first = [t.label1 for t in ticks if t.label1.get_visible() and t.label1.get_in_layout()]
@@ -269,66 +149,3 @@ def _tick_label_anchors_at_once():
 
     with _replaced(Axis, _get_ticklabel_bboxes=label_boxes):
         yield
-
-
-def _box_key(box) -> tuple | None:
-    """Everything a legend box's size and its children's offsets are computed from: for a packer its
-    padding, separation, fixed width and height, alignment and mode and the keys of its visible
-    children; for a text area its layout key and baseline rule; for a drawing area (a legend's
-    handle) its size and descents. None where anything else is inside (a box whose size follows a
-    transform, a text matplotlib lays out alone)."""
-    from matplotlib.offsetbox import DrawingArea, HPacker, TextArea, VPacker
-
-    kind = type(box)
-    if kind is HPacker or kind is VPacker:
-        children = []
-        for child in box.get_visible_children():
-            child_key = _box_key(child)
-            if child_key is None:
-                return None
-            children.append(child_key)
-        return (kind, id(box), box.pad, box.sep, box.width, box.height, box.align, box.mode, tuple(children))
-    if kind is TextArea:
-        layout = _layout_key(box._text)
-        return None if layout is None else (kind, id(box), box._multilinebaseline, layout)
-    if kind is DrawingArea:
-        return (kind, id(box), box.width, box.height, box.xdescent, box.ydescent)
-    return None
-
-
-@contextmanager
-def _legend_boxes_across_renderers():
-    """A legend's rows and columns packed once per content and resolution. matplotlib packs a
-    legend (a ``VPacker`` of ``HPacker`` columns of handles and texts) from its children's boxes
-    each time anyone asks: the legend's size for the layout, its place (``loc="best"`` asks for its
-    size), its frame, its drawing, and then again for each row as it is drawn. The answer depends on
-    what ``_box_key`` holds, on the figure's resolution (a text's layout) and on the renderer's
-    points-to-pixels factor (padding, separation, handle sizes), all in the key, and on the
-    renderer kind (the same texts measured alike). What a packing does besides (it sets the width
-    of children in "expand" mode, a text area's baseline shift) it did when first asked, from the
-    same key."""
-    from matplotlib.offsetbox import HPacker, VPacker
-
-    memo: dict = {}
-
-    def once(previous):
-        def bbox_and_offsets(box, renderer):
-            kind = _svg_kind(renderer)
-            key = None if kind is None else _box_key(box)
-            if key is None:
-                return previous(box, renderer)
-            key = (key, box.get_figure(root=True).dpi, renderer.points_to_pixels(1.0), kind)
-            found = memo.get(key)
-            if found is None:
-                found = memo[key] = (previous(box, renderer), box)  # the box kept: the ids in the key stay unique
-            bbox, offsets = found[0]
-            return bbox, list(offsets)
-
-        return bbox_and_offsets
-
-    with _replaced(VPacker, _get_bbox_and_child_offsets=once(VPacker._get_bbox_and_child_offsets)), \
-            _replaced(HPacker, _get_bbox_and_child_offsets=once(HPacker._get_bbox_and_child_offsets)):
-        try:
-            yield
-        finally:
-            memo.clear()

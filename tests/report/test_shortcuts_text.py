@@ -1,17 +1,14 @@
-"""The text side of the report's drawing shortcuts (``labfric.report.shortcuts_text``): each one on
-and off, the same SVG byte for byte under matplotlib's default style and under another one, and
-each one doing what it is there for (fewer texts measured, laid out or packed again)."""
+"""The text side of the report's drawing shortcuts (``labfric.report.shortcuts_text``): the tick
+labels' anchors placed at once give matplotlib's boxes to the bit and the same SVG byte for byte
+under matplotlib's default style and under another one, and spare matplotlib work; the warm-up
+parses the common log tick labels under the keys the drawing asks."""
 
 from __future__ import annotations
 
 import contextlib
-import functools
 
 import pytest
 
-#: the shortcuts of shortcuts_text, each entered by text_shortcuts
-SHORTCUTS = ("_tick_label_boxes_across_renderers", "_tick_label_anchors_at_once", "_text_layouts_across_renderers",
-             "_legend_boxes_across_renderers")
 #: matplotlib's default style, and another: other sizes for every kind of text, ticks inside
 STYLES = ({}, {"font.size": 9.0, "xtick.labelsize": 8.5, "ytick.direction": "in", "legend.fontsize": 8.0,
                "axes.titlesize": 11.0, "legend.title_fontsize": 9.0})
@@ -59,41 +56,18 @@ def _svg(style: dict, rasterized: bool = False) -> str:
         return to_svg(_texty_figure(rasterized))
 
 
-def _without(monkeypatch, *names: str) -> None:
+@pytest.mark.parametrize("style_index", range(len(STYLES)), ids=("default", "other"))
+@pytest.mark.parametrize("rasterized", [False, True], ids=("vectors", "a rasterized line"))
+def test_anchors_at_once_change_no_byte(monkeypatch, style_index, rasterized):
+    """The figure drawn by the report (``to_svg``: the measuring pass, the drawing, every other
+    shortcut on) with the anchors placed at once and without: the same SVG, byte for byte; also
+    with a rasterized line (savefig's renderer draws it, as it does the colour bar, with Agg)."""
     import labfric.report.shortcuts_text as shortcuts_text
 
-    for name in names:
-        monkeypatch.setattr(shortcuts_text, name, contextlib.nullcontext)
-
-
-@functools.cache
-def _with_every_shortcut(style_index: int, rasterized: bool = False) -> str:
-    """The figure as the report draws it, every shortcut on (drawn twice: the second from what the
-    first left in the process' text layouts, the same bytes)."""
-    first = _svg(STYLES[style_index], rasterized)
-    assert _svg(STYLES[style_index], rasterized) == first
-    return first
-
-
-@pytest.mark.parametrize("style_index", range(len(STYLES)), ids=("default", "other"))
-@pytest.mark.parametrize("name", SHORTCUTS)
-def test_each_text_shortcut_changes_no_byte(monkeypatch, name, style_index):
-    """The figure drawn by the report (``to_svg``: the measuring pass, the drawing, every other
-    shortcut on) with the shortcut and without it: the same SVG, byte for byte."""
-    with_it = _with_every_shortcut(style_index)
-    _without(monkeypatch, name)
-    assert _svg(STYLES[style_index]) == with_it
-
-
-@pytest.mark.parametrize("style_index", range(len(STYLES)), ids=("default", "other"))
-def test_text_shortcuts_together_change_no_byte_and_leave_rasterizing_to_matplotlib(monkeypatch, style_index):
-    """All four on against all four off, for the figure as it is and with a rasterized line (the
-    mixed-mode renderer then draws that line with Agg, as it does the colour bar: no answer is
-    shared with the Agg renderer)."""
-    fast = [_with_every_shortcut(style_index), _with_every_shortcut(style_index, rasterized=True)]
-    assert fast[1].count("<image") == fast[0].count("<image") + 1
-    _without(monkeypatch, *SHORTCUTS)
-    assert [_svg(STYLES[style_index]), _svg(STYLES[style_index], rasterized=True)] == fast
+    with_it = _svg(STYLES[style_index], rasterized)
+    assert with_it.count("<image") == 1 + rasterized
+    monkeypatch.setattr(shortcuts_text, "_tick_label_anchors_at_once", contextlib.nullcontext)
+    assert _svg(STYLES[style_index], rasterized) == with_it
 
 
 def _counted(monkeypatch, owner, name: str) -> list:
@@ -109,84 +83,45 @@ def _counted(monkeypatch, owner, name: str) -> list:
     return calls
 
 
-@pytest.mark.parametrize("name, owner_name", [
-    ("_tick_label_boxes_across_renderers", "axis"),
-    ("_tick_label_anchors_at_once", "extent"),
-    ("_text_layouts_across_renderers", "text"),
-    ("_legend_boxes_across_renderers", "packers"),
-])
-def test_each_text_shortcut_spares_matplotlib_work(monkeypatch, name, owner_name):
-    """With the shortcut matplotlib measures tick labels, lays out texts or packs legends fewer
-    times for the same figure: the shortcut is in use on the report's path (a shortcut that no
-    longer applied would still pass the byte tests)."""
-    from matplotlib.offsetbox import HPacker, VPacker
+def test_anchors_at_once_spare_matplotlib_work(monkeypatch):
+    """With the shortcut matplotlib measures texts one by one (``Text.get_window_extent``) fewer
+    times for the same figure: the shortcut is in use on the report's path (one that no longer
+    applied would still pass the byte test)."""
     from matplotlib.text import Text
 
     import labfric.report.shortcuts_text as shortcuts_text
 
     def count(on: bool) -> int:
         with monkeypatch.context() as patch:
-            patch.setattr(shortcuts_text, "_LAYOUTS", {})
             if not on:
-                _without(patch, name)
-            if owner_name == "axis":  # the labels measured (by the anchors' shortcut, under the boxes')
-                calls = [_counted(patch, shortcuts_text, "_extents_at_once")]
-            elif owner_name == "extent":  # each label measured alone, its anchor transformed alone
-                calls = [_counted(patch, Text, "get_window_extent")]
-            elif owner_name == "text":
-                import labfric.report.shortcuts as shortcuts
-
-                patch.setattr(shortcuts, "_TEXT_LAYOUTS", {})  # the other shortcuts' layouts: made again too
-                calls = [_counted(patch, Text, "_get_layout")]
-            else:
-                calls = [_counted(patch, VPacker, "_get_bbox_and_child_offsets"),
-                         _counted(patch, HPacker, "_get_bbox_and_child_offsets")]
+                patch.setattr(shortcuts_text, "_tick_label_anchors_at_once", contextlib.nullcontext)
+            calls = _counted(patch, Text, "get_window_extent")
             _svg({})
-            return sum(c[0] for c in calls)
+            return calls[0]
 
     on, off = count(True), count(False)
-    assert 0 < on < off
-
-
-def test_svg_kind_is_the_svg_renderer_alone_or_wrapped_while_drawing_vectors():
-    import io
-
-    from matplotlib.backends.backend_agg import RendererAgg
-    from matplotlib.backends.backend_mixed import MixedModeRenderer
-    from matplotlib.backends.backend_svg import RendererSVG
-    from matplotlib.figure import Figure
-
-    from labfric.report.shortcuts_text import _svg_kind
-
-    svg = RendererSVG(100, 100, io.StringIO())
-    mixed = MixedModeRenderer(Figure(), 1.0, 1.0, 72, svg)
-    assert _svg_kind(svg) == _svg_kind(mixed) == "svg"
-    assert _svg_kind(RendererAgg(10, 10, 72)) is None
-    mixed.start_rasterizing()
-    try:
-        assert _svg_kind(mixed) is None
-    finally:
-        mixed.stop_rasterizing()
-    assert _svg_kind(mixed) == "svg"
+    assert 0 < on < off / 2
 
 
 def test_text_shortcuts_only_under_the_tested_matplotlib_release(monkeypatch):
     """Entered from ``drawing_shortcuts`` alone, after its release check: under another release
-    matplotlib's own methods stay in place while a figure is drawn."""
+    matplotlib's own method stays in place while a figure is drawn."""
     from matplotlib.axis import Axis
-    from matplotlib.offsetbox import HPacker
-    from matplotlib.text import Text
 
     import labfric.report.shortcuts as shortcuts
+    import labfric.report.shortcuts_text as shortcuts_text
 
-    originals = (Axis._get_ticklabel_bboxes, Text._get_layout, HPacker._get_bbox_and_child_offsets)
+    original = Axis._get_ticklabel_bboxes
+    entered = []
+    monkeypatch.setattr(shortcuts_text, "text_shortcuts", lambda: entered.append(True) or contextlib.nullcontext())
     monkeypatch.setattr(shortcuts, "shortcuts_apply", lambda version=None: False)
     with shortcuts.drawing_shortcuts():
-        assert (Axis._get_ticklabel_bboxes, Text._get_layout, HPacker._get_bbox_and_child_offsets) == originals
+        assert Axis._get_ticklabel_bboxes is original
+    assert not entered
     monkeypatch.undo()
     with shortcuts.drawing_shortcuts():
-        assert Text._get_layout is not originals[1] and HPacker._get_bbox_and_child_offsets is not originals[2]
-    assert (Axis._get_ticklabel_bboxes, Text._get_layout, HPacker._get_bbox_and_child_offsets) == originals
+        assert Axis._get_ticklabel_bboxes is not original
+    assert Axis._get_ticklabel_bboxes is original
 
 
 def test_tick_label_anchors_at_once_are_matplotlibs_boxes():
@@ -275,3 +210,23 @@ def test_warm_matplotlib_parses_the_common_log_labels_under_the_drawings_keys(mo
         figures.to_svg(fig)
     assert not [s for s in parsed if "10^" in s], parsed
     assert len(page.COMMON_DECADES) == 25 and min(page.COMMON_DECADES) == -16
+
+
+def test_anchors_at_once_stand_in_for_matplotlibs_method_only(monkeypatch):
+    """With a wrapper of ``Axis._get_ticklabel_bboxes`` in place (a memo entered around a figure's
+    drawing, a counter) the shortcut leaves it to get every call; over matplotlib's own it stands in."""
+    from matplotlib.axis import Axis
+
+    from labfric.report.shortcuts_text import _tick_label_anchors_at_once
+
+    own = Axis._get_ticklabel_bboxes
+    with _tick_label_anchors_at_once():
+        assert Axis._get_ticklabel_bboxes is not own
+    assert Axis._get_ticklabel_bboxes is own
+
+    def wrapper(axis, ticks, renderer):
+        return own(axis, ticks, renderer)
+
+    monkeypatch.setattr(Axis, "_get_ticklabel_bboxes", wrapper)
+    with _tick_label_anchors_at_once():
+        assert Axis._get_ticklabel_bboxes is wrapper
