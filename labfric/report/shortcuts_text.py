@@ -17,11 +17,13 @@ SVG drawn with and without it byte for byte, under two styles.
 
 Measured on the demo's first report (72 sections, 96 figures, drawn again in one process by
 ``python -m labfric.report.drawing_cost`` with cProfile counting Python calls, which do not vary
-with the machine's load as its CPU seconds do): 11.50 million calls with this branch's text side
-off, 10.90 million with the warm-up's label parsing alone (the calls moved in front of the fork,
-``page.warm_matplotlib``), 10.43 million with the anchors placed at once too; CPU seconds in
-turns with the text side off, best of 6 at load 1-2 on 2 cores: 7.13 -> 5.84 s (the medians
-7.7 -> 7.0 s; the warm-up's 0.2 s is not counted by that tool); every section's SVG the same bytes.
+with the machine's load as CPU seconds do): 11.50 million calls on main (and with this branch's
+text side off), 10.90 million with the warm-up's label parsing alone (those calls moved in front
+of the fork, ``page.warm_matplotlib``), 11.04 million with the anchors placed at once alone, 10.43
+million with both. CPU seconds, main and this branch in turns, best of 4 at load 0.9 on 2 cores:
+6.94 -> 6.11 s (the warm-up's 0.2 s is not counted by that tool); the page's html phase (the
+sections drawn by the 2 drawing workers, the fragment cache off, the warm-up included), best of 4
+in turns: 7.00 -> 6.48 s CPU, 3.82 -> 3.65 s wall; every section's SVG the same bytes.
 
 Tried and dropped: the tick label boxes, text layouts and legend packings shared between the
 measuring pass's SVG renderer and savefig's ``MixedModeRenderer`` (each measured again by
