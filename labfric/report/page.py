@@ -247,8 +247,10 @@ def warm_report_drawing() -> None:
     labels of most report figures) parsed once into the shared mathtext and text-extent caches
     (``labfric.report.figures``), so that the forked drawing workers inherit them instead of each
     parsing its own (81 parses, 0.67 s of CPU in one process for the demo). For a caller with idle
-    time before the report, a run waiting for its step workers (``labfric.run.runner``): in the
-    report's own path it would only move the parsing in front of the fork."""
+    time before the report, a run waiting for its step workers (``labfric.run.runner``). The
+    report's own path parses only the decades both drawing workers ask for (``COMMON_DECADES``, in
+    ``warm_matplotlib``): the whole range there would put more parsing in front of the fork than
+    the workers save (measured in ``labfric.report.shortcuts_text``)."""
     while not warm_report_drawing_part():
         pass
 
