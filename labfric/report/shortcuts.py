@@ -92,6 +92,9 @@ def _ticks_once_per_pass():
 
     original_update, original_boxes = Axis._update_ticks, Axis._get_ticklabel_bboxes
     memo: dict = {}
+    # inside another of these contexts (a test's, around to_svg's) the ticks of a moved axis are
+    # reused by the outer one only: an inner reuse would not reach the outer's memo
+    nested = original_update.__qualname__.startswith("_ticks_once_per_pass.")
 
     def tick_space(axis):
         # asked once per box of the axes (it transforms the box and looks up the label size)
@@ -113,9 +116,14 @@ def _ticks_once_per_pass():
         key = (id(axis), "ticks")
         found = memo.get(key)
         now = state(axis)
+        if not nested and found is not None and found[0] != now and _moved_only(found[0], now) \
+                and _located_as_before(axis, found[2]):
+            found = memo[key] = (now, found[1], found[2])
         if found is None or found[0] != now:
-            ticks = original_update(axis)
-            found = memo[key] = (state(axis), ticks)  # the state after: ticks it made are counted
+            located: dict = {}
+            with _locations_noted(axis, located):
+                ticks = original_update(axis)
+            found = memo[key] = (state(axis), ticks, located)  # the state after: ticks it made are counted
         return list(found[1])
 
     def label_boxes(axis, ticks, renderer):
@@ -133,6 +141,74 @@ def _ticks_once_per_pass():
             yield
         finally:
             memo.clear()
+
+
+def _moved_only(before: tuple, now: tuple) -> bool:
+    """Two states of ``_ticks_once_per_pass`` that differ in the tick space alone (the layout moved
+    or resized the axes), the view, tickers, tick parameters and numbers of ticks the same."""
+    return before[0] == now[0] and before[2:] == now[2:]
+
+
+@contextmanager
+def _locations_noted(axis, located: dict):
+    """``axis``' tick locations noted in ``located`` ("major", "minor": those matplotlib's
+    ``Axis._update_ticks`` asks for, the groups it draws) as it asks for them, located once. Nested
+    (a context of ``_ticks_once_per_pass`` inside another: the inner call is the outer's original)
+    each level notes them: the inner asks the outer's."""
+    from matplotlib.axis import Axis
+
+    names = ("get_majorticklocs", "get_minorticklocs")
+    before = {name: axis.__dict__.get(name) for name in names}
+
+    def noted(group, name):
+        def locate():
+            if group not in located:
+                outer = before[name]
+                located[group] = outer() if outer is not None else getattr(Axis, name)(axis)
+            return located[group]
+        return locate
+
+    # this axis only, for the one call
+    axis.get_majorticklocs, axis.get_minorticklocs = noted("major", names[0]), noted("minor", names[1])
+    try:
+        yield
+    finally:
+        for name, value in before.items():
+            if value is None:
+                axis.__dict__.pop(name, None)
+            else:
+                axis.__dict__[name] = value
+
+
+def _same_numbers(a, b) -> bool:
+    """The same numbers bit for bit (so -0.0 is not 0.0: a formatter may write them apart)."""
+    a, b = np.asarray(a), np.asarray(b)
+    return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def _located_as_before(axis, located: dict) -> bool:
+    """Whether ``axis``, moved by the layout, locates its ticks where its last ``_update_ticks`` did
+    (``located``): then that call's Tick artists are already what a new call would make of them.
+    Of all ``_update_ticks`` computes, only the locations can depend on where the axes is: a
+    locator asks the axis' length for how many ticks fit (``get_tick_space``, e.g. MaxNLocator's and
+    LogLocator's "auto"); the labels are the formatter's of the locations and the view interval
+    (ScalarFormatter's offset, LogFormatter's labelled decades), the ticks' positions are the
+    locations in data space, and which ticks are drawn is decided in the scale's coordinates
+    (``Axis.get_transform``, not the axes' box). The formatters are set to these locations again,
+    as ``format_ticks`` would (a formatter shared by the axes of a ``sharex`` may have formatted
+    the other axis' ticks since): the offset text drawn after reads their state."""
+    from matplotlib.axis import Axis
+
+    now = {}
+    for group, locate in (("major", Axis.get_majorticklocs), ("minor", Axis.get_minorticklocs)):
+        if group in located:
+            now[group] = locate(axis)
+            if not _same_numbers(now[group], located[group]):
+                return False
+    for group, ticker in (("major", axis.major), ("minor", axis.minor)):
+        if group in now:
+            ticker.formatter.set_locs(now[group])
+    return True
 
 
 @contextmanager
