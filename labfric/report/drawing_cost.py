@@ -1,8 +1,9 @@
 """What a first report's drawing costs, section by section and figure by figure: the report of a
 finished run (its results.json and results store) drawn again in this one process with the
-fragment cache off, as a drawing worker draws it, with the CPU time (``time.process_time``) of every
-section and of every figure's ``to_svg`` (the measuring pass, the drawing, the compacting); with
-``--cprofile`` the functions that cost most as well.
+fragment cache off, as a drawing worker draws it (matplotlib warmed first, what was made before
+frozen, the garbage collector off but once per ``page.COLLECT_EVERY_SECTIONS`` sections), with the
+CPU time (``time.process_time``) of every section and of every figure's ``to_svg`` (the measuring
+pass, the drawing, the compacting); with ``--cprofile`` the functions that cost most as well.
 
     python -m labfric.report.drawing_cost OUT/results.json [--top 10] [--cprofile] [--only STEP ...]
 
@@ -35,8 +36,10 @@ class Drawn:
 
 def draw_every_section(view, reg, only: list[str] | None = None, profiler=None) -> list[Drawn]:
     """Every section of ``view`` drawn here (``only``: the steps and inputs by name), in plan order."""
+    import gc
+
     import labfric.report.figures as figures
-    from labfric.report.page import _draw_one, warm_matplotlib
+    from labfric.report.page import _draw_collecting, warm_matplotlib
 
     warm_matplotlib()  # as before the workers fork: not part of any section's cost
     jobs = [("step", s, s.name) for s in view.steps if not s.is_read and s.result is not None]
@@ -54,12 +57,17 @@ def draw_every_section(view, reg, only: list[str] | None = None, profiler=None) 
 
     drawn = []
     figures.to_svg = to_svg  # sections.py looks it up here at each figure
+    # as in a drawing worker: what the parent made before the fork frozen (page.draw_sections), the
+    # collector off, the garbage collected once per COLLECT_EVERY_SECTIONS sections
+    collecting = gc.isenabled()
+    gc.freeze()
+    gc.disable()
     try:
         for kind, obj, name in jobs:
             first, t0 = len(timed), time.process_time()
             if profiler is not None:
                 profiler.enable()
-            items = _draw_one((reg, kind, obj))
+            items = _draw_collecting((reg, kind, obj))
             if profiler is not None:
                 profiler.disable()
             cpu = time.process_time() - t0
@@ -69,6 +77,9 @@ def draw_every_section(view, reg, only: list[str] | None = None, profiler=None) 
                                [(caption, t, size) for caption, (t, size) in zip(captions, mine)]))
     finally:
         figures.to_svg = original
+        gc.unfreeze()
+        if collecting:
+            gc.enable()
     return drawn
 
 
