@@ -117,7 +117,7 @@ def _ticks_once_per_pass():
         found = memo.get(key)
         now = state(axis)
         if not nested and found is not None and found[0] != now and _moved_only(found[0], now) \
-                and _located_as_before(axis, found[2]):
+                and _located_as_before(axis, found[2], (found[0][1], now[1])):
             found = memo[key] = (now, found[1], found[2])
         if found is None or found[0] != now:
             located: dict = {}
@@ -186,7 +186,32 @@ def _same_numbers(a, b) -> bool:
     return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
 
 
-def _located_as_before(axis, located: dict) -> bool:
+def _space_asked(axis, locator, space: int):
+    """What ``locator`` of ``axis`` takes from the axis' tick space ``space`` (how many labels fit
+    along it), for the locators the report's figures use, from matplotlib 3.11's ``ticker``: a
+    MaxNLocator (AutoLocator) with ``nbins="auto"`` asks ``clip(space, max(1, min_n_ticks - 1), 9)``
+    (``_raw_ticks``), a LogLocator with ``numticks="auto"`` ``clip(space, 2, 9)`` (``tick_values``),
+    an AutoMinorLocator divides the major ticks (what the major locator asks); with fixed numbers,
+    fixed or no locations, nothing. None for any other locator, or one that would ask another axis
+    (a locator shared by a ``sharex`` asks the axis it was last set on): the locations are then found
+    again and compared."""
+    from matplotlib import ticker
+
+    kind = type(locator)
+    if kind in (ticker.NullLocator, ticker.FixedLocator):
+        return ()
+    if getattr(locator, "axis", None) is not axis:
+        return None
+    if kind in (ticker.MaxNLocator, ticker.AutoLocator):
+        return () if locator._nbins != "auto" else ("bins", int(np.clip(space, max(1, locator._min_n_ticks - 1), 9)))
+    if kind is ticker.LogLocator:
+        return () if locator.numticks != "auto" else ("ticks", int(np.clip(space, 2, 9)))
+    if kind is ticker.AutoMinorLocator and axis.major.locator is not locator:
+        return _space_asked(axis, axis.major.locator, space)
+    return None
+
+
+def _located_as_before(axis, located: dict, spaces: tuple[int, int] | None = None) -> bool:
     """Whether ``axis``, moved by the layout, locates its ticks where its last ``_update_ticks`` did
     (``located``): then that call's Tick artists are already what a new call would make of them.
     Of all ``_update_ticks`` computes, only the locations can depend on where the axes is: a
@@ -194,14 +219,21 @@ def _located_as_before(axis, located: dict) -> bool:
     LogLocator's "auto"); the labels are the formatter's of the locations and the view interval
     (ScalarFormatter's offset, LogFormatter's labelled decades), the ticks' positions are the
     locations in data space, and which ticks are drawn is decided in the scale's coordinates
-    (``Axis.get_transform``, not the axes' box). The formatters are set to these locations again,
-    as ``format_ticks`` would (a formatter shared by the axes of a ``sharex`` may have formatted
-    the other axis' ticks since): the offset text drawn after reads their state."""
+    (``Axis.get_transform``, not the axes' box). With ``spaces`` (the tick space then and now),
+    locators that ask the same of both (``_space_asked``) are not asked again; the others' locations
+    are found again and compared bit for bit. The formatters are set to these locations again, as
+    ``format_ticks`` would (a formatter shared by the axes of a ``sharex`` may have formatted the
+    other axis' ticks since): the offset text drawn after reads their state."""
     from matplotlib.axis import Axis
 
     now = {}
     for group, locate in (("major", Axis.get_majorticklocs), ("minor", Axis.get_minorticklocs)):
         if group in located:
+            locator = (axis.major if group == "major" else axis.minor).locator
+            asked = None if spaces is None else [_space_asked(axis, locator, space) for space in spaces]
+            if asked is not None and asked[0] is not None and asked[0] == asked[1]:
+                now[group] = located[group]  # the same question of the same view: the same answer
+                continue
             now[group] = locate(axis)
             if not _same_numbers(now[group], located[group]):
                 return False

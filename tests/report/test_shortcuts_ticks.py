@@ -64,8 +64,8 @@ def test_ticks_of_a_moved_axis_reused_change_no_byte(style, monkeypatch):
     reused = []
     original = shortcuts._located_as_before
 
-    def counted(axis, located):
-        same = original(axis, located)
+    def counted(axis, located, *spaces):
+        same = original(axis, located, *spaces)
         reused.append((axis.get_scale(), same))
         return same
 
@@ -74,7 +74,7 @@ def test_ticks_of_a_moved_axis_reused_change_no_byte(style, monkeypatch):
     assert "1e4" in plain or "10^{4}" in plain or "10000" in plain  # the offset is drawn
     assert _drawn(style, shortcuts._ticks_once_per_pass()) == plain
     assert {scale for scale, same in reused if same} == {"log", "linear"}
-    monkeypatch.setattr(shortcuts, "_located_as_before", lambda axis, located: False)  # the shortcut off
+    monkeypatch.setattr(shortcuts, "_located_as_before", lambda axis, located, *spaces: False)  # the shortcut off
     assert _drawn(style, shortcuts._ticks_once_per_pass()) == plain
 
 
@@ -109,3 +109,40 @@ def test_minus_zero_is_not_zero():
     assert not _same_numbers([-0.0, 1.0], [0.0, 1.0])
     assert not _same_numbers([1.0, 2.0], [1.0, 2.0, 3.0])
     assert not _same_numbers([1, 2], [1.0, 2.0])
+
+
+@pytest.mark.parametrize("scale", ["linear", "log"])
+def test_what_a_locator_asks_of_the_tick_space_decides_its_locations(scale):
+    """``_space_asked`` against matplotlib's own locators: an axis stretched from 1 to 12 inches
+    (its tick space from about 1 to 40): wherever two lengths ask the same of the major and the minor
+    locator, matplotlib places the ticks at the same numbers, bit for bit; and lengths of different
+    tick space that ask the same were there to be compared. A locator of another axis (a shared
+    one) is not answered for."""
+    import numpy as np
+    from matplotlib.figure import Figure
+    from matplotlib.ticker import AutoMinorLocator
+
+    from labfric.report.shortcuts import _same_numbers, _space_asked
+
+    fig = Figure(figsize=(1.0, 2.0), dpi=72)
+    ax = fig.subplots()
+    ax.set_xscale(scale)
+    ax.set_xlim(*((2e-3, 40.0) if scale == "log" else (-0.7, 13.3)))
+    if scale == "linear":
+        ax.xaxis.set_minor_locator(AutoMinorLocator())
+    seen = []
+    for width in np.linspace(1.0, 12.0, 23):
+        fig.set_size_inches(width, 2.0)
+        space = ax.xaxis.get_tick_space()
+        asked = (_space_asked(ax.xaxis, ax.xaxis.major.locator, space),
+                 _space_asked(ax.xaxis, ax.xaxis.minor.locator, space))
+        assert None not in asked
+        seen.append((space, asked, ax.xaxis.get_majorticklocs(), ax.xaxis.get_minorticklocs()))
+    pairs = [(a, b) for i, a in enumerate(seen) for b in seen[i + 1:] if a[1] == b[1]]
+    assert any(a[0] != b[0] for a, b in pairs)  # different spaces that ask the same
+    for a, b in pairs:
+        assert _same_numbers(a[2], b[2]) and _same_numbers(a[3], b[3]), (a[0], b[0])
+    assert len({s[1] for s in seen}) > 1  # and some lengths asked otherwise
+
+    other = Figure().subplots().xaxis
+    assert _space_asked(other, ax.xaxis.major.locator, 5) is None  # the locator asks its own axis
