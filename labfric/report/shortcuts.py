@@ -21,6 +21,11 @@ First ticks copied from templates while the sections build their figures (``buil
 tick parts' registries made directly, font entries read once per font, box unions at once: the
 demo's 98 figures drawn in one process (``python -m labfric.report.drawing_cost``, old and new code
 in turns, best of 3, load about 1 on 2 cores) 8.38 -> 7.27 s CPU, the same HTML byte for byte.
+Ticks of an axis the layout moved reused where its locators place them as before (``_located_as_before``):
+of the demo's 439 tick computations for 272 axes, 167 came from the layout moving the axes (a new
+tick space), 13 are left (their locations do change); 10.74 -> 10.52 million Python calls, and
+``drawing_cost`` as the workers draw (best of 5 in turns, load about 1) 5.67 -> 5.16 s CPU (medians
+6.25 -> 5.90), the 100 SVGs of the page the same byte for byte.
 """
 
 from __future__ import annotations
