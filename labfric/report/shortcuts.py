@@ -21,6 +21,11 @@ First ticks copied from templates while the sections build their figures (``buil
 tick parts' registries made directly, font entries read once per font, box unions at once: the
 demo's 98 figures drawn in one process (``python -m labfric.report.drawing_cost``, old and new code
 in turns, best of 3, load about 1 on 2 cores) 8.38 -> 7.27 s CPU, the same HTML byte for byte.
+Ticks of an axis the layout moved reused where its locators place them as before (``_located_as_before``):
+of the demo's 439 tick computations for 272 axes, 167 came from the layout moving the axes (a new
+tick space), 13 are left (their locations do change); 10.74 -> 10.52 million Python calls, and
+``drawing_cost`` as the workers draw (best of 5 in turns, load about 1) 5.67 -> 5.16 s CPU (medians
+6.25 -> 5.90), the 100 SVGs of the page the same byte for byte.
 """
 
 from __future__ import annotations
@@ -92,6 +97,9 @@ def _ticks_once_per_pass():
 
     original_update, original_boxes = Axis._update_ticks, Axis._get_ticklabel_bboxes
     memo: dict = {}
+    # inside another of these contexts (a test's, around to_svg's) the ticks of a moved axis are
+    # reused by the outer one only: an inner reuse would not reach the outer's memo
+    nested = original_update.__qualname__.startswith("_ticks_once_per_pass.")
 
     def tick_space(axis):
         # asked once per box of the axes (it transforms the box and looks up the label size)
@@ -113,9 +121,14 @@ def _ticks_once_per_pass():
         key = (id(axis), "ticks")
         found = memo.get(key)
         now = state(axis)
+        if not nested and found is not None and found[0] != now and _moved_only(found[0], now) \
+                and _located_as_before(axis, found[2], (found[0][1], now[1])):
+            found = memo[key] = (now, found[1], found[2])
         if found is None or found[0] != now:
-            ticks = original_update(axis)
-            found = memo[key] = (state(axis), ticks)  # the state after: ticks it made are counted
+            located: dict = {}
+            with _locations_noted(axis, located):
+                ticks = original_update(axis)
+            found = memo[key] = (state(axis), ticks, located)  # the state after: ticks it made are counted
         return list(found[1])
 
     def label_boxes(axis, ticks, renderer):
@@ -133,6 +146,106 @@ def _ticks_once_per_pass():
             yield
         finally:
             memo.clear()
+
+
+def _moved_only(before: tuple, now: tuple) -> bool:
+    """Two states of ``_ticks_once_per_pass`` that differ in the tick space alone (the layout moved
+    or resized the axes), the view, tickers, tick parameters and numbers of ticks the same."""
+    return before[0] == now[0] and before[2:] == now[2:]
+
+
+@contextmanager
+def _locations_noted(axis, located: dict):
+    """``axis``' tick locations noted in ``located`` ("major", "minor": those matplotlib's
+    ``Axis._update_ticks`` asks for, the groups it draws) as it asks for them, located once. Nested
+    (a context of ``_ticks_once_per_pass`` inside another: the inner call is the outer's original)
+    each level notes them: the inner asks the outer's."""
+    from matplotlib.axis import Axis
+
+    names = ("get_majorticklocs", "get_minorticklocs")
+    before = {name: axis.__dict__.get(name) for name in names}
+
+    def noted(group, name):
+        def locate():
+            if group not in located:
+                outer = before[name]
+                located[group] = outer() if outer is not None else getattr(Axis, name)(axis)
+            return located[group]
+        return locate
+
+    # this axis only, for the one call
+    axis.get_majorticklocs, axis.get_minorticklocs = noted("major", names[0]), noted("minor", names[1])
+    try:
+        yield
+    finally:
+        for name, value in before.items():
+            if value is None:
+                axis.__dict__.pop(name, None)
+            else:
+                axis.__dict__[name] = value
+
+
+def _same_numbers(a, b) -> bool:
+    """The same numbers bit for bit (so -0.0 is not 0.0: a formatter may write them apart)."""
+    a, b = np.asarray(a), np.asarray(b)
+    return a.dtype == b.dtype and a.shape == b.shape and a.tobytes() == b.tobytes()
+
+
+def _space_asked(axis, locator, space: int):
+    """What ``locator`` of ``axis`` takes from the axis' tick space ``space`` (how many labels fit
+    along it), for the locators the report's figures use, from matplotlib 3.11's ``ticker``: a
+    MaxNLocator (AutoLocator) with ``nbins="auto"`` asks ``clip(space, max(1, min_n_ticks - 1), 9)``
+    (``_raw_ticks``), a LogLocator with ``numticks="auto"`` ``clip(space, 2, 9)`` (``tick_values``),
+    an AutoMinorLocator divides the major ticks (what the major locator asks); with fixed numbers,
+    fixed or no locations, nothing. None for any other locator, or one that would ask another axis
+    (a locator shared by a ``sharex`` asks the axis it was last set on): the locations are then found
+    again and compared."""
+    from matplotlib import ticker
+
+    kind = type(locator)
+    if kind in (ticker.NullLocator, ticker.FixedLocator):
+        return ()
+    if getattr(locator, "axis", None) is not axis:
+        return None
+    if kind in (ticker.MaxNLocator, ticker.AutoLocator):
+        return () if locator._nbins != "auto" else ("bins", int(np.clip(space, max(1, locator._min_n_ticks - 1), 9)))
+    if kind is ticker.LogLocator:
+        return () if locator.numticks != "auto" else ("ticks", int(np.clip(space, 2, 9)))
+    if kind is ticker.AutoMinorLocator and axis.major.locator is not locator:
+        return _space_asked(axis, axis.major.locator, space)
+    return None
+
+
+def _located_as_before(axis, located: dict, spaces: tuple[int, int] | None = None) -> bool:
+    """Whether ``axis``, moved by the layout, locates its ticks where its last ``_update_ticks`` did
+    (``located``): then that call's Tick artists are already what a new call would make of them.
+    Of all ``_update_ticks`` computes, only the locations can depend on where the axes is: a
+    locator asks the axis' length for how many ticks fit (``get_tick_space``, e.g. MaxNLocator's and
+    LogLocator's "auto"); the labels are the formatter's of the locations and the view interval
+    (ScalarFormatter's offset, LogFormatter's labelled decades), the ticks' positions are the
+    locations in data space, and which ticks are drawn is decided in the scale's coordinates
+    (``Axis.get_transform``, not the axes' box). With ``spaces`` (the tick space then and now),
+    locators that ask the same of both (``_space_asked``) are not asked again; the others' locations
+    are found again and compared bit for bit. The formatters are set to these locations again, as
+    ``format_ticks`` would (a formatter shared by the axes of a ``sharex`` may have formatted the
+    other axis' ticks since): the offset text drawn after reads their state."""
+    from matplotlib.axis import Axis
+
+    now = {}
+    for group, locate in (("major", Axis.get_majorticklocs), ("minor", Axis.get_minorticklocs)):
+        if group in located:
+            locator = (axis.major if group == "major" else axis.minor).locator
+            asked = None if spaces is None else [_space_asked(axis, locator, space) for space in spaces]
+            if asked is not None and asked[0] is not None and asked[0] == asked[1]:
+                now[group] = located[group]  # the same question of the same view: the same answer
+                continue
+            now[group] = locate(axis)
+            if not _same_numbers(now[group], located[group]):
+                return False
+    for group, ticker in (("major", axis.major), ("minor", axis.minor)):
+        if group in now:
+            ticker.formatter.set_locs(now[group])
+    return True
 
 
 @contextmanager
