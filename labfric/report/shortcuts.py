@@ -35,6 +35,7 @@ from contextlib import contextmanager
 
 import numpy as np
 
+from labfric.report.replacing import replaced as _replaced
 from labfric.report.shortcuts_svg import renderer_kind as _measurer
 from labfric.report.shortcuts_svg import svg_writing_shortcuts
 
@@ -65,20 +66,6 @@ def drawing_shortcuts():
             _font_entries_shared(), _box_unions_at_once(), \
             svg_writing_shortcuts():
         yield
-
-
-@contextmanager
-def _replaced(owner, **attributes):
-    """``owner``'s attributes (matplotlib methods) replaced for the context, the originals put back
-    after it, also when a drawing fails."""
-    originals = {name: getattr(owner, name) for name in attributes}
-    for name, value in attributes.items():
-        setattr(owner, name, value)
-    try:
-        yield
-    finally:
-        for name, value in originals.items():
-            setattr(owner, name, value)
 
 
 @contextmanager

@@ -32,6 +32,8 @@ from contextlib import contextmanager
 
 import numpy as np
 
+from labfric.report.replacing import replaced as _replaced
+
 
 @contextmanager
 def svg_writing_shortcuts():
@@ -48,20 +50,6 @@ def renderer_kind(renderer) -> type:
     text metrics at the SVG's fixed 72 dpi, the same scale of points). Memos keyed by it serve the
     drawing with what the layout's pass measured."""
     return type(getattr(renderer, "_renderer", renderer))
-
-
-@contextmanager
-def _replaced(owner, **attributes):
-    """``owner``'s attributes replaced for the context, the originals put back after it, also when a
-    drawing fails (``shortcuts._replaced``'s twin: this module is imported by that one)."""
-    originals = {name: getattr(owner, name) for name in attributes}
-    for name, value in attributes.items():
-        setattr(owner, name, value)
-    try:
-        yield
-    finally:
-        for name, value in originals.items():
-            setattr(owner, name, value)
 
 
 def _marker_points(path, transform, clip):

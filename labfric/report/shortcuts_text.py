@@ -46,6 +46,8 @@ from contextlib import contextmanager
 
 import numpy as np
 
+from labfric.report.replacing import replaced as _replaced
+
 
 @contextmanager
 def text_shortcuts():
@@ -54,21 +56,6 @@ def text_shortcuts():
     first, so that the memos of ``labfric.report.shortcuts`` ask it only what they do not hold."""
     with _tick_label_anchors_at_once():
         yield
-
-
-@contextmanager
-def _replaced(owner, **attributes):
-    """``owner``'s attributes replaced for the context, the originals put back after it (also when
-    a drawing fails); as ``shortcuts._replaced``, which this module does not import (``shortcuts``
-    imports this one)."""
-    originals = {name: getattr(owner, name) for name in attributes}
-    for name, value in attributes.items():
-        setattr(owner, name, value)
-    try:
-        yield
-    finally:
-        for name, value in originals.items():
-            setattr(owner, name, value)
 
 
 def _pointwise_exact(transform) -> bool:
