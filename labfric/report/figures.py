@@ -64,21 +64,35 @@ def _prepare(fig) -> dict:
 
 #: no text in a report figure smaller than this (points): 7.5 pt is 10 px at the page's scale of 1
 MIN_FONT_PT = 7.5
+#: the width (pt) a figure is shown at on the page at most: the section's column at a 1280 px window
+#: (941 px, measured by the browser test) at 96 px per 72 pt. A wider figure is scaled down to it
+#: (``.svgwrap svg{max-width:100%}``), its text with it
+PAGE_FIGURE_WIDTH_PT = 941 * 72 / 96
+
+
+def min_font_pt(fig) -> float:
+    """The smallest text size (pt) that ``fig`` shows at 10 px or more on the page: MIN_FONT_PT, raised
+    by the factor the page scales a figure wider than its column down (a 10 in figure: 7.65 pt).
+    Its canvas width bounds what is saved (the tight box is no wider unless a legend sticks out)."""
+    width_pt = fig.get_size_inches()[0] * 72.0
+    return MIN_FONT_PT * max(1.0, width_pt / PAGE_FIGURE_WIDTH_PT)
 
 
 def _readable_text(fig) -> None:
-    """Tick labels, legends and annotations at least MIN_FONT_PT (plugins ask for 6 or 7 pt legends)."""
+    """Tick labels, legends and annotations at least ``min_font_pt`` (plugins ask for 6 or 7 pt
+    legends)."""
+    smallest = min_font_pt(fig)
     for text in _texts(fig):
-        if text.get_text() and text.get_fontsize() < MIN_FONT_PT:
-            text.set_fontsize(MIN_FONT_PT)
+        if text.get_text() and text.get_fontsize() < smallest:
+            text.set_fontsize(smallest)
     from matplotlib.font_manager import FontProperties
 
     for ax in fig.axes:
         for axis in (ax.xaxis, ax.yaxis):
             for kw, which in ((axis._major_tick_kw, "major"), (axis._minor_tick_kw, "minor")):
                 size = kw.get("labelsize")
-                if size is not None and FontProperties(size=size).get_size_in_points() < MIN_FONT_PT:
-                    axis.set_tick_params(which=which, labelsize=MIN_FONT_PT)
+                if size is not None and FontProperties(size=size).get_size_in_points() < smallest:
+                    axis.set_tick_params(which=which, labelsize=smallest)
 
 
 def ConstrainedLayoutEngine():  # noqa: N802 (the class, imported late: matplotlib is not imported at labfric import)

@@ -335,6 +335,10 @@ def test_report_in_a_headless_browser(demo_out, tmp_path):
     assert 0 < check["collapsedHeight"] < MAX_COLLAPSED_HEIGHT_PX
     # the summary's lead figures are read at the page's size: no text under 10 px
     assert check["leadText"] and min(check["leadText"]) >= MIN_LEAD_TEXT_PX, check["leadText"]
+    # and every other figure, unfolded, at the page's width (figures.min_font_pt): 10 px to within
+    # the browser's rounding of a scaled font (9.9999 px)
+    small = [(i, round(px, 2)) for i, px in enumerate(check["allText"]) if 0 <= px < MIN_LEAD_TEXT_PX - 0.01]
+    assert small == [], small
     # no table cell breaks a word across lines
     assert check["broken"] == []
 
