@@ -694,15 +694,19 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
             shared[key] = geo
     j, dx, elapsed, phi, b, p_local = geo["j"], geo["dx"], geo["elapsed"], geo["phi"], geo["b"], geo["p_local"]
     band_modulus, real = geo["band_modulus"], geo["real"]
+    # on a substrate crest the macro patch's bulk film is the macro inlet's (nm, far below the micro
+    # height): the rubber reaches each crest with the valley's film and squeezes it there alone (point 10)
+    crest = micro is not None and frame == "substrate"
     t_bulk, start = np.zeros(j.shape), start_film_m
     if micro is not None:
         full, height = geo["full"], geo["height"]
-        # the macro patch drains the bulk liquid down to the micro peak-to-valley height (its mean pressure);
-        # the time goes as the viscosity: its unit-viscosity value once for all liquids
-        if "t_bulk" not in geo or geo["t_bulk"][0] != (start_film_m, geometry):
-            geo["t_bulk"] = ((start_film_m, geometry),
-                             np.where(full, 0.0, squeeze_time(height, p[j], 1.0, a[j], start_film_m, geometry)))
-        t_bulk = liquid.viscosity_Pa_s * geo["t_bulk"][1]
+        if not crest:
+            # the macro patch drains the bulk liquid down to the micro peak-to-valley height (its mean
+            # pressure); the time goes as the viscosity: its unit-viscosity value once for all liquids
+            if "t_bulk" not in geo or geo["t_bulk"][0] != (start_film_m, geometry):
+                geo["t_bulk"] = ((start_film_m, geometry),
+                                 np.where(full, 0.0, squeeze_time(height, p[j], 1.0, a[j], start_film_m, geometry)))
+            t_bulk = liquid.viscosity_Pa_s * geo["t_bulk"][1]
         start = np.where(full, start_film_m, height)
     out["phi"] = geo["phi_patch"]
     if liquid.spreading_N_m >= 0.0:
@@ -715,10 +719,7 @@ def evaluate(v: float, patches: PatchSet, liquid: Liquid, modulus_of, geometry: 
     # strain): their film drains sideways (k = 4); a single-scale patch drains like the macro patch
     micro_geometry = "strip" if micro is not None else geometry
     t_thin = squeeze_time(h_r, p_local, liquid.viscosity_Pa_s, b, start, micro_geometry)
-    crest = micro is not None and frame == "substrate"
-    # on a substrate crest the macro patch's bulk film is the macro inlet's (nm, far below the micro
-    # height): the rubber reaches each crest with the valley's film and squeezes it there alone (point 10)
-    t_s = np.where(held, np.inf, t_thin if crest else t_bulk + t_thin)
+    t_s = np.where(held, np.inf, t_bulk + t_thin)  # t_bulk: 0 on a substrate crest
     if "E" not in geo:  # asked only where a film ruptures (as before: E' may warn outside its data)
         geo["E"] = np.asarray(modulus_of(v / (2.0 * w)), float)[j]  # per patch, then per sample
     E = geo["E"]
