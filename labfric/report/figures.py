@@ -268,11 +268,14 @@ def _round(match: re.Match) -> str:
     return "0" if text == "-0" else text
 
 
-@lru_cache(maxsize=65536)
-def _rounded(value: str) -> str:
-    """An attribute's numbers to 0.1 pt, its whitespace single spaces (a tick's or label's x and y
-    repeat across a figure: remembered)."""
+def _numbers_rounded(value: str) -> str:
+    """An attribute's numbers to 0.1 pt, its whitespace single spaces."""
     return " ".join(_DECIMALS.sub(_round, value).split())
+
+
+#: ``_numbers_rounded`` remembered for the short attributes, which repeat across a figure (a tick's or
+#: a label's x and y)
+_short_numbers_rounded = lru_cache(maxsize=65536)(_numbers_rounded)
 
 
 def _geometry(match: re.Match) -> str:
@@ -281,10 +284,10 @@ def _geometry(match: re.Match) -> str:
     moves (``_plain_lines_relative``, the same text); any other is rounded, then made relative."""
     lead, value = match.group(1), match.group(2)
     if lead != ' d="':  # the relative moves are for path data after a space, as matplotlib writes it
-        return f'{lead}{_rounded(value) if len(value) < 64 else " ".join(_DECIMALS.sub(_round, value).split())}"'
+        return f'{lead}{_short_numbers_rounded(value) if len(value) < 64 else _numbers_rounded(value)}"'
     fast = _plain_lines_relative(value)
     if fast is None:
-        fast = relative_path_data(" ".join(_DECIMALS.sub(_round, value).split()))
+        fast = relative_path_data(_numbers_rounded(value))
     return f' d="{fast}"'
 
 
@@ -322,7 +325,6 @@ def _clip_runs_grouped(svg: str) -> str:
                          + m.group(0).replace(f' clip-path="{m.group(2)}"', "") + "</g>", svg)
 
 
-_PATH_DATA = re.compile(r' d="([^"]*)"')
 _PATH_TOKEN = re.compile(r"[MLQCZmlqcz]|-?\d*\.?\d+")
 #: coordinate pairs per segment of each command matplotlib writes
 _PAIRS = {"M": 1, "L": 1, "Q": 2, "C": 3}

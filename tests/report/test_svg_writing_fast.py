@@ -9,8 +9,12 @@ itself checked against the SVG path grammar in ``test_figures_fast.py``).
 from __future__ import annotations
 
 import random
+import re
 
 import pytest
+
+#: path data after a space, as the old second pass found it
+_PATH_DATA = re.compile(r' d="([^"]*)"')
 
 
 def _two_passes(svg: str) -> str:
@@ -19,7 +23,7 @@ def _two_passes(svg: str) -> str:
     from labfric.report import figures as f
 
     svg = f._GEOMETRY.sub(lambda m: m.group(1) + " ".join(f._DECIMALS.sub(f._round, m.group(2)).split()) + '"', svg)
-    return f._PATH_DATA.sub(lambda m: f' d="{f.relative_path_data(m.group(1))}"', svg)
+    return _PATH_DATA.sub(lambda m: f' d="{f.relative_path_data(m.group(1))}"', svg)
 
 
 def _number(rng: random.Random) -> str:
