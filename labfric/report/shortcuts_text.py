@@ -17,10 +17,10 @@ SVG drawn with and without it byte for byte, under two styles.
 
 Measured on the demo's first report (72 sections, 96 figures, drawn again in one process by
 ``python -m labfric.report.drawing_cost`` with cProfile counting Python calls, which do not vary
-with the machine's load as CPU seconds do): 11.50 million calls on main (and with this branch's
-text side off), 10.90 million with the warm-up's label parsing alone (those calls moved in front
-of the fork, ``page.warm_matplotlib``), 11.04 million with the anchors placed at once alone, 10.43
-million with both. CPU seconds, main and this branch in turns, best of 4 at load 0.9 on 2 cores:
+with the machine's load as CPU seconds do): 11.50 million calls without this module, 10.90
+million with the warm-up's label parsing alone (those calls moved in front of the fork,
+``page.warm_matplotlib``), 11.04 million with the anchors placed at once alone, 10.43 million
+with both. CPU seconds, without and with it in turns, best of 4 at load 0.9 on 2 cores:
 6.94 -> 6.11 s (the warm-up's 0.2 s is not counted by that tool); the page's html phase (the
 sections drawn by the 2 drawing workers, the fragment cache off, the warm-up included), best of 4
 in turns: 7.00 -> 6.48 s CPU, 3.82 -> 3.65 s wall; every section's SVG the same bytes.
